@@ -1,0 +1,206 @@
+"""The `servotwin` command line. Bad input: one line on stderr, exit status 2."""
+
+import argparse
+import json
+import sys
+import warnings
+
+from . import __version__
+from .errors import ParameterError, ServotwinError
+from .files import check_output
+from .units import to_si
+
+EXIT_BAD_INPUT = 2
+PLOT_FORMATS = {".png", ".svg", ".pdf"}
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):
+        raise ServotwinError(f"{self.prog}: {message}")
+
+
+def _model_sets():
+    from .paper import MODELS
+    from .params import MSD
+
+    return {**MODELS, "msd": MSD}
+
+
+def load_params(args):
+    """The parameter set from the model's defaults, a file and --set overrides."""
+    cls = _model_sets()[args.model]
+    p = cls.read(args.params) if args.params else cls.default()
+    changes = {}
+    for item in args.set or []:
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip():
+            raise ParameterError(f"--set {item!r}: expected KEY=VALUE, e.g. GAP='1e5 mA/m'")
+        changes[key.strip()] = value.strip()
+    p = p.replace(**changes)
+    if getattr(args, "ideal", False):
+        if not hasattr(p, "ideal"):
+            raise ParameterError(f"--ideal: the {args.model} model is linear already")
+        p = p.ideal()
+    return p
+
+
+def _seconds(name):
+    def parse(text):
+        return to_si(name, text, "s")
+    return parse
+
+
+def _add_params(sub):
+    sub.add_argument("model", choices=sorted(_model_sets()), help="ehsa, ema or msd")
+    sub.add_argument("--params", metavar="FILE", help="TOML parameter file")
+    sub.add_argument("--set", action="append", metavar="KEY=VALUE",
+                     help="override a parameter, units allowed: --set GAP='1e5 mA/m'")
+
+
+def _add_scenario(sub):
+    from .simulate import DEFAULT_DT, DEFAULT_T_END
+
+    sub.add_argument("--ideal", action="store_true",
+                     help="instant valve, no limits, no friction: the linear limit")
+    sub.add_argument("--command", default=None, metavar="SPEC",
+                     help="position command, e.g. step:0.9mm, ramp:0.1@0.01, sine:1mm,5Hz")
+    sub.add_argument("--load", default=None, metavar="SPEC",
+                     help="external load FR (positive opposes positive motion), e.g. step:8kN")
+    sub.add_argument("--t-end", type=_seconds("--t-end"), default=DEFAULT_T_END, metavar="T",
+                     help=f"duration [s] (default {DEFAULT_T_END})")
+    sub.add_argument("--dt", type=_seconds("--dt"), default=DEFAULT_DT, metavar="DT",
+                     help=f"time step [s] (default {DEFAULT_DT})")
+    sub.add_argument("--every", type=int, default=1, metavar="N", help="keep every N-th sample")
+    sub.add_argument("--out", metavar="FILE", help="write the run as .csv or .parquet")
+    sub.add_argument("--plot", metavar="FILE", help="write a figure (.png, .svg, .pdf)")
+
+
+def parser():
+    top = _Parser(prog="servotwin", description="Flight-control servo actuators and their "
+                  "equivalent two-input mass-spring-damper (EHSA, EMA).")
+    top.add_argument("--version", action="version", version=f"servotwin {__version__}")
+    subs = top.add_subparsers(dest="command_name", required=True, parser_class=_Parser)
+
+    paper = subs.add_parser("paper", help="the paper's four cases: figures, CSVs, agreement table")
+    paper.add_argument("--out", default="servotwin-paper", metavar="DIR")
+    paper.add_argument("--format", default="png", choices=["png", "svg", "pdf"])
+    paper.set_defaults(func=cmd_paper)
+
+    sim = subs.add_parser("simulate", help="simulate one model on one scenario")
+    _add_params(sim)
+    _add_scenario(sim)
+    sim.set_defaults(func=cmd_simulate)
+
+    eq = subs.add_parser("equivalent", help="the equivalent mass-spring-damper coefficients")
+    _add_params(eq)
+    eq.add_argument("--ideal", action="store_true", help="of the model's linear limit")
+    eq.add_argument("--json", action="store_true", help="print JSON (SI)")
+    eq.set_defaults(func=cmd_equivalent)
+
+    cmp = subs.add_parser("compare", help="a full model against its equivalent on one scenario")
+    _add_params(cmp)
+    _add_scenario(cmp)
+    cmp.add_argument("--json", action="store_true", help="print the agreement as JSON")
+    cmp.set_defaults(func=cmd_compare)
+
+    par = subs.add_parser("params", help="print a model's default parameter file (TOML)")
+    par.add_argument("model", choices=sorted(_model_sets()))
+    par.set_defaults(func=cmd_params)
+    return top
+
+
+def _check_outputs(args):
+    if args.out:
+        check_output(args.out)
+    if args.plot:
+        check_output(args.plot, PLOT_FORMATS, "--plot")
+
+
+def cmd_simulate(args):
+    from .simulate import simulate
+
+    _check_outputs(args)
+    r = simulate(load_params(args), args.command, args.load, args.t_end, args.dt, args.every)
+    if args.out:
+        r.write(args.out)
+    if args.plot:
+        r.plot(args.plot)
+    pos = r.position
+    print(f"{r.model}: {len(r.t)} samples to t = {r.t[-1]:.6g} s; final position "
+          f"{pos[-1]:.6g} m, peak {abs(pos).max():.6g} m; limits reached: "
+          f"{', '.join(r.limits_reached) or 'none'}")
+
+
+def cmd_equivalent(args):
+    from .equivalence import equivalent
+
+    eq = equivalent(load_params(args))
+    if args.json:
+        print(json.dumps(eq.to_dict(), indent=2))
+        return
+    m = eq.msd
+    print(f"M    = {m.M:.6g} kg\nKass = {m.Kass:.6g} N/m\nKrel = {m.Krel:.6g} N/m\n"
+          f"Crel = {m.Crel:.6g} N*s/m\nCass = {m.Cass:.6g} N*s/m\n"
+          f"zeta = {eq.zeta:.4g}\nwn   = {eq.wn:.6g} rad/s")
+    for note in eq.notes:
+        print(f"note: {note}")
+
+
+def cmd_compare(args):
+    from .compare import compare
+
+    _check_outputs(args)
+    cmp = compare(load_params(args), args.command, args.load, args.t_end, args.dt, args.every)
+    if args.out:
+        from .files import write_table
+
+        write_table(cmp.to_pandas(), args.out)
+    if args.plot:
+        cmp.plot(args.plot)
+    s = cmp.summary()
+    if args.json:
+        print(json.dumps(s, indent=2))
+        return
+    print(f"final XJ {s['final_full']:.6g} m (full), {s['final_equivalent']:.6g} m "
+          f"(equivalent); max rel diff {s['max_rel_diff']:.3%}, NRMSE {s['nrmse']:.3%}; "
+          f"limits reached: {', '.join(s['limits_reached']) or 'none'}")
+    for note in s["notes"]:
+        print(f"note: {note}")
+
+
+def cmd_params(args):
+    print(_model_sets()[args.model].default().to_toml(), end="")
+
+
+def cmd_paper(args):
+    from . import paper
+
+    rows = paper.run(args.out, args.format, progress=_progress)
+    print(paper.table(rows), end="")
+    print(f"wrote {len(rows)} figures and CSVs, summary.md and summary.json to {args.out}")
+
+
+def _progress(items):
+    from tqdm import tqdm
+
+    return tqdm(items, desc="paper cases", unit="run", file=sys.stderr,
+                disable=not sys.stderr.isatty())
+
+
+def _one_line_warnings(message, category, filename, lineno, file=None, line=None):
+    print(f"servotwin: warning: {message}", file=sys.stderr)
+
+
+def main(argv=None):
+    warnings.showwarning = _one_line_warnings
+    try:
+        args = parser().parse_args(argv)
+        args.func(args)
+    except ServotwinError as exc:
+        print(f"servotwin: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,71 @@
+"""compare(): a full model against its equivalent mass-spring-damper on one scenario."""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import signals
+from .equivalence import equivalent
+from .simulate import DEFAULT_DT, DEFAULT_T_END, simulate
+
+
+@dataclass(eq=False)
+class Comparison:
+    """The full run, the equivalent's run on the same inputs, and their agreement.
+
+    max_rel_diff = max|XJ_full - x_eq| / max|x_eq|;
+    nrmse        = rms(XJ_full - x_eq) / max|x_eq|.
+    """
+
+    full: object
+    equivalent: object
+    eq: object
+
+    @property
+    def difference(self):
+        return self.full.position - self.equivalent.position
+
+    @property
+    def scale(self):
+        peak = float(np.max(np.abs(self.equivalent.position)))
+        return peak if peak > 0 else 1.0
+
+    @property
+    def max_rel_diff(self):
+        return float(np.max(np.abs(self.difference))) / self.scale
+
+    @property
+    def nrmse(self):
+        return float(np.sqrt(np.mean(self.difference**2))) / self.scale
+
+    def summary(self):
+        """The agreement in numbers: coefficients, zeta, wn, finals, errors, limits."""
+        out = {k: v for k, v in self.eq.to_dict().items() if k in ("M", "Kass", "Krel",
+                                                                    "Crel", "Cass")}
+        out.update(zeta=self.eq.zeta, wn=self.eq.wn,
+                   final_full=float(self.full.position[-1]),
+                   final_equivalent=float(self.equivalent.position[-1]),
+                   max_rel_diff=self.max_rel_diff, nrmse=self.nrmse,
+                   limits_reached=self.full.limits_reached, notes=list(self.eq.notes))
+        return out
+
+    def to_pandas(self):
+        frame = self.full.to_pandas()
+        frame["x_eq"] = self.equivalent.position
+        frame["v_eq"] = self.equivalent.channels["v"]
+        return frame
+
+    def plot(self, path=None, title=None):
+        from .plots import plot_comparison
+
+        return plot_comparison(self, path, title)
+
+
+def compare(params, command=None, load=None, t_end=DEFAULT_T_END, dt=DEFAULT_DT, every=1):
+    """Run the full model `params` and its equivalent MSD on the same command and load."""
+    command = signals.parse(command if command is not None else signals.Zero(), "command")
+    load = signals.parse(load if load is not None else signals.Zero(), "load")
+    eq = equivalent(params)
+    full = simulate(params, command, load, t_end, dt, every)
+    msd = simulate(eq.msd, command, load, t_end, dt, every)
+    return Comparison(full, msd, eq)

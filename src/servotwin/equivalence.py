@@ -1,0 +1,115 @@
+"""The equivalence full model -> two-input mass-spring-damper (paper eqs. 4-10).
+
+EHSA (eqs. 4-8), with internal leakage CLK dividing every valve term by
+lam = 1 + GP·CLK/GQ (the leakage flow CLK·PJ takes part of the valve's flow GQ·XS;
+solving P* = GP·XS - (GP/GQ)(AJ·DXJ + CLK·P*) for P* gives the factor):
+
+    M    = MJ
+    Kass = Kaer
+    Krel = GAP·(GM/KSF)·GP·AJ / lam
+    Crel = GAD·(GM/KSF)·GP·AJ / lam
+    Cass = CJ + [(GP/GQ)·AJ² + GAS·(GM/KSF)·GP·AJ] / lam
+
+The equivalence is exact for an instant valve with no limit reached, incompressible
+fluid and no friction. `Equivalent.checks` says how far a parameter set is from that:
+the valve lag against the loop crossover Krel/Cass, and Kass/Krel (paper §1).
+"""
+
+import math
+from dataclasses import dataclass, field
+
+from .params import EHSA, MSD
+
+LAG_LIMIT = 0.1  # valve lag x crossover above which the equivalence is doubtful
+STIFFNESS_LIMIT = 0.1  # Kass/Krel above which the servo leaves a marked residual error
+
+
+@dataclass(frozen=True)
+class Equivalent:
+    """The mass-spring-damper equivalent of a full model, with its validity checks."""
+
+    msd: MSD
+    source: object
+    checks: dict = field(default_factory=dict)
+    notes: tuple = ()
+
+    @property
+    def zeta(self):
+        return self.msd.zeta
+
+    @property
+    def wn(self):
+        return self.msd.wn
+
+    def to_dict(self):
+        """M, Kass, Krel, Crel, Cass in SI, with zeta, wn and the checks."""
+        out = self.msd.as_dict()
+        out.update(zeta=self.zeta, wn=self.wn, crossover=crossover(self.msd), **self.checks)
+        out["notes"] = list(self.notes)
+        return out
+
+    def to_statespace(self):
+        """A control.StateSpace with inputs (y, dy, F), states (x, v), output x."""
+        import control
+
+        from .models.msd import matrices
+
+        a, b = matrices(self.msd)
+        return control.ss(a, b, [[1.0, 0.0]], [[0.0, 0.0, 0.0]], inputs=["y", "dy", "F"],
+                          states=["x", "v"], outputs=["x"], name=f"{self.source.MODEL}_msd")
+
+
+def crossover(msd):
+    """The position loop's crossover Krel/Cass [rad/s] (the first-order loop it makes
+    when the mass is negligible)."""
+    return msd.Krel / msd.Cass if msd.Cass > 0 else math.inf
+
+
+def equivalent(p):
+    """The equivalent mass-spring-damper of an EHSA or EMA parameter set (an MSD
+    returns itself)."""
+    if isinstance(p, MSD):
+        return Equivalent(p, p)
+    rule = RULES.get(type(p))
+    if rule is None:
+        raise TypeError(f"equivalent() takes an EHSA, EMA or MSD set, not {type(p).__name__}")
+    msd, lag, lag_name = rule(p)
+    return _with_checks(msd, p, lag, lag_name)
+
+
+def ehsa_to_msd(p):
+    """Eqs. 4-8 with the leakage correction; returns (MSD, valve lag [s], its name)."""
+    lam = 1.0 + p.GP * p.CLK / p.GQ
+    gain = p.GM / p.KSF * p.GP * p.AJ / lam  # force on the piston per unit current [N/A]
+    msd = MSD(M=p.MJ, Kass=p.Kaer, Krel=p.GAP * gain, Crel=p.GAD * gain,
+              Cass=p.CJ + p.GP / p.GQ * p.AJ**2 / lam + p.GAS * gain)
+    if p.valve_order == 2:
+        lag = 0.0 if math.isinf(p.WSV) else 2.0 * p.ZSV / p.WSV
+        return msd, lag, "2 ZSV/WSV"
+    return msd, p.TSV, "TSV"
+
+
+RULES = {EHSA: ehsa_to_msd}
+
+
+def _with_checks(msd, p, lag, lag_name):
+    wc = crossover(msd)
+    ratio = msd.Kass / msd.Krel if msd.Krel > 0 else math.inf
+    checks = {"lag": lag, "lag_x_crossover": lag * wc, "Kass_over_Krel": ratio}
+    notes = []
+    if lag * wc > LAG_LIMIT:
+        notes.append(f"{lag_name} = {lag:.3g} s is not small against 1/crossover = "
+                     f"{1 / wc:.3g} s: the equivalent misses the lag")
+    if ratio > STIFFNESS_LIMIT:
+        notes.append(f"Kass/Krel = {ratio:.3g}: the servo leaves a residual error of "
+                     f"{ratio / (1 + ratio):.1%} of the command (paper §1 asks Kass << Krel)")
+    if getattr(p, "compressible", False):
+        wh = math.sqrt(2.0 * p.BE * p.AJ**2 / (p.VJ * p.MJ))
+        checks["hydraulic_wn"] = wh
+        if wh < 10 * wc:
+            notes.append(f"hydraulic natural frequency {wh:.4g} rad/s is within a decade "
+                         f"of the crossover {wc:.4g} rad/s: compressibility matters")
+    if getattr(p, "FSJ", 0.0) > 0 or getattr(p, "FDJ", 0.0) > 0:
+        notes.append(f"friction FSJ = {p.FSJ:g} N: expect a dead band up to "
+                     f"FSJ/Krel = {p.FSJ / msd.Krel:.3g} m")
+    return Equivalent(msd, p, checks, tuple(notes))

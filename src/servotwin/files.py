@@ -1,0 +1,58 @@
+"""Output files are written whole or not at all: into a temporary file beside the
+target, then renamed over it."""
+
+import contextlib
+import os
+import tempfile
+
+from .errors import OutputFileError
+
+FORMATS = {".csv", ".parquet"}
+
+
+@contextlib.contextmanager
+def atomic_path(path):
+    """Yield a temporary path to write; on success it becomes `path`."""
+    path = os.fspath(path)
+    folder = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(folder):
+        raise OutputFileError(f"output {path!r}: folder {folder!r} does not exist")
+    suffix = os.path.splitext(path)[1]
+    fd, tmp = tempfile.mkstemp(prefix=".servotwin-", suffix=suffix, dir=folder)
+    os.close(fd)
+    try:
+        yield tmp
+        os.replace(tmp, path)
+    except OSError as exc:
+        raise OutputFileError(f"output {path!r} cannot be written: {exc.strerror or exc}") from None
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+
+
+def check_output(path, allowed=FORMATS, what="--out"):
+    """Refuse an output path whose kind we cannot write, before any work is done."""
+    ext = os.path.splitext(os.fspath(path))[1].lower()
+    if ext not in allowed:
+        raise OutputFileError(f"{what}: {os.fspath(path)!r} must end in one of "
+                              f"{', '.join(sorted(allowed))}")
+    folder = os.path.dirname(os.path.abspath(os.fspath(path)))
+    if not os.path.isdir(folder):
+        raise OutputFileError(f"{what}: folder {folder!r} does not exist")
+    return ext
+
+
+def write_table(frame, path):
+    """Write a pandas DataFrame as CSV or Parquet, whole or not at all."""
+    ext = check_output(path)
+    with atomic_path(path) as tmp:
+        if ext == ".csv":
+            frame.to_csv(tmp, index=False, float_format="%.10g")
+        else:
+            frame.to_parquet(tmp, index=False)
+
+
+def write_text(text, path):
+    with atomic_path(path) as tmp:
+        with open(tmp, "w") as fh:
+            fh.write(text)

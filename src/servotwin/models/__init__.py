@@ -1,0 +1,1 @@
+"""The models: the two-input mass-spring-damper and the full servo models."""

@@ -1,0 +1,82 @@
+"""`servotwin paper`: the paper's four cases on each full model and its equivalent.
+
+Writes, for each model and case, a figure and a CSV of both runs, then summary.md and
+summary.json (the agreement table).
+"""
+
+import json
+import os
+import tomllib
+from dataclasses import dataclass
+from importlib import resources
+
+from .compare import compare
+from .errors import OutputFileError
+from .files import write_table, write_text
+from .params import EHSA
+
+MODELS = {"ehsa": EHSA}
+FIGURE_FORMATS = ("png", "svg", "pdf")
+
+
+@dataclass(frozen=True)
+class Case:
+    name: str
+    title: str
+    figures: str
+    command: str | None
+    load: str | None
+    t_end: float
+    changes: dict
+
+    def params(self, model):
+        return MODELS[model].default().replace(**self.changes.get(model, {}))
+
+    def run(self, model, dt=None):
+        extra = {} if dt is None else {"dt": dt}
+        return compare(self.params(model), self.command, self.load, self.t_end, **extra)
+
+
+def cases():
+    """The four cases, in the paper's order."""
+    text = resources.files("servotwin").joinpath("data/cases.toml").read_text()
+    return [Case(name, c["title"], c["figures"], c.get("command"), c.get("load"),
+                 c["t_end"], c.get("set", {}))
+            for name, c in tomllib.loads(text).items()]
+
+
+def run(out, fmt="png", models=tuple(MODELS), progress=None):
+    """Run every case on every model, write the files into `out`; return the rows."""
+    if fmt not in FIGURE_FORMATS:
+        raise OutputFileError(f"--format {fmt!r} is not allowed; use one of "
+                              f"{', '.join(FIGURE_FORMATS)}")
+    try:
+        os.makedirs(out, exist_ok=True)
+    except OSError as exc:
+        raise OutputFileError(f"--out {os.fspath(out)!r} cannot be made: {exc.strerror}") from None
+    jobs = [(model, case) for model in models for case in cases()]
+    rows = []
+    for model, case in (progress(jobs) if progress else jobs):
+        cmp = case.run(model)
+        stem = os.path.join(out, f"{model}_{case.name}")
+        cmp.plot(f"{stem}.{fmt}", title=f"{model.upper()}: {case.title}\n(paper figs. "
+                                        f"{case.figures})")
+        write_table(cmp.to_pandas(), f"{stem}.csv")
+        rows.append({"model": model, "case": case.name, **cmp.summary()})
+    write_text(json.dumps({"cases": rows}, indent=2) + "\n", os.path.join(out, "summary.json"))
+    write_text(table(rows), os.path.join(out, "summary.md"))
+    return rows
+
+
+def table(rows):
+    """The agreement table in Markdown."""
+    head = ("| model | case | Krel [N/m] | Cass [N·s/m] | Kass [N/m] | ζ | ωn [rad/s] | "
+            "final full [mm] | final equivalent [mm] | max rel diff | NRMSE | limits reached |")
+    lines = [head, "|" + "---|" * 12]
+    for r in rows:
+        lines.append(
+            f"| {r['model']} | {r['case']} | {r['Krel']:.4g} | {r['Cass']:.6g} | "
+            f"{r['Kass']:.4g} | {r['zeta']:.3f} | {r['wn']:.1f} | {r['final_full'] * 1e3:.5f} | "
+            f"{r['final_equivalent'] * 1e3:.5f} | {r['max_rel_diff']:.3%} | {r['nrmse']:.3%} | "
+            f"{', '.join(r['limits_reached']) or 'none'} |")
+    return "\n".join(lines) + "\n"

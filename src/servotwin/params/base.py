@@ -1,0 +1,226 @@
+"""Parameter sets: frozen dataclasses of SI floats, validated on creation.
+
+Each field carries a `Spec` (SI unit, the unit it is shown in, a one-line description
+and its allowed range). Values may be given with units as text (``"1e4 mA/m"``); a
+bare number is SI. Files are TOML, one ``KEY = "value unit"`` line per parameter.
+"""
+
+import dataclasses
+import difflib
+import math
+import os
+import tomllib
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import InputFileError, ParameterError
+from ..units import from_si, to_si
+
+
+@dataclass(frozen=True)
+class Spec:
+    """What a parameter means and which values it may take."""
+
+    unit: str
+    doc: str
+    display: str
+    lo: float
+    hi: float
+    lo_open: bool
+    allow_inf: bool
+    choices: tuple | None
+
+    def allowed(self):
+        if self.choices is not None:
+            return "one of " + ", ".join(repr(c) for c in self.choices)
+        low = "(" if self.lo_open else "["
+        high = "]" if self.allow_inf and self.hi == math.inf else ")" if self.hi == math.inf else "]"
+        unit = f" {self.display}" if self.display else ""
+        lo = from_si(self.lo, self.unit, self.display) if math.isfinite(self.lo) else self.lo
+        hi = from_si(self.hi, self.unit, self.display) if math.isfinite(self.hi) else self.hi
+        return f"a value in {low}{lo:g}, {hi:g}{high}{unit}"
+
+
+def param(default, unit, doc, *, display=None, lo=0.0, hi=math.inf, lo_open=False,
+          allow_inf=False, choices=None):
+    """A dataclass field for a physical parameter, `default` in SI `unit`."""
+    spec = Spec(unit, doc, unit if display is None else display, lo, hi, lo_open,
+                allow_inf, None if choices is None else tuple(choices))
+    return field(default=default, metadata={"spec": spec})
+
+
+def option(default, doc, choices):
+    """A dataclass field for a model switch (valve order, friction law, on/off)."""
+    return param(default, "", doc, display="", choices=choices)
+
+
+@dataclass(frozen=True)
+class ParamSet:
+    """Base of the EHSA, EMA and MSD parameter sets."""
+
+    MODEL = ""
+
+    def __post_init__(self):
+        for f in dataclasses.fields(self):
+            object.__setattr__(self, f.name, _check_value(f.name, getattr(self, f.name), _spec(f)))
+        self._check_relations()
+
+    def _check_relations(self):
+        """Cross-parameter checks; subclasses add theirs."""
+
+    # construction -------------------------------------------------------------------
+    @classmethod
+    def default(cls):
+        return cls()
+
+    @classmethod
+    def names(cls):
+        return [f.name for f in dataclasses.fields(cls)]
+
+    @classmethod
+    def spec(cls, name):
+        return _spec(_field(cls, name))
+
+    @classmethod
+    def from_dict(cls, values, base=None):
+        """Build a set from ``{name: value}`` (values may carry units), over `base`."""
+        base = cls() if base is None else base
+        return base.replace(**values)
+
+    def replace(self, **values):
+        """A copy with some parameters changed; values may carry units as text."""
+        parsed = {name: _parse(type(self), name, value) for name, value in values.items()}
+        return dataclasses.replace(self, **parsed)
+
+    def as_dict(self):
+        return {name: getattr(self, name) for name in self.names()}
+
+    def to_array(self):
+        """The parameters as float64 in field order: what the compiled kernels read.
+
+        A switch is stored as the position of its value among its choices.
+        """
+        return np.array([_code(getattr(self, n), self.spec(n)) for n in self.names()],
+                        dtype=np.float64)
+
+    # files --------------------------------------------------------------------------
+    @classmethod
+    def read(cls, path, base=None):
+        """Read a TOML parameter file; keys it leaves out keep their `base` values."""
+        try:
+            with open(path, "rb") as fh:
+                data = tomllib.load(fh)
+        except FileNotFoundError:
+            raise InputFileError(f"--params: file {os.fspath(path)!r} does not exist") from None
+        except (OSError, tomllib.TOMLDecodeError) as exc:
+            raise InputFileError(f"--params: cannot read {os.fspath(path)!r} as TOML: {exc}") from None
+        model = data.pop("model", cls.MODEL)
+        if model != cls.MODEL:
+            raise ParameterError(
+                f"--params: {os.fspath(path)!r} holds parameters of model {model!r}, "
+                f"expected {cls.MODEL!r}"
+            )
+        return cls.from_dict(data, base)
+
+    def to_toml(self):
+        """The set as TOML text, each value in its usual unit with its description."""
+        lines = [f"# servotwin parameters, model {self.MODEL}; a bare number is SI",
+                 f'model = "{self.MODEL}"']
+        for name in self.names():
+            spec = self.spec(name)
+            lines.append(f"{name} = {_format(name, getattr(self, name), spec)}  # {spec.doc}")
+        return "\n".join(lines) + "\n"
+
+    def __str__(self):
+        return self.to_toml()
+
+
+def _field(cls, name):
+    for f in dataclasses.fields(cls):
+        if f.name == name:
+            return f
+    close = difflib.get_close_matches(name, [f.name for f in dataclasses.fields(cls)], n=3)
+    hint = f"; did you mean {', '.join(close)}?" if close else f"; known: {', '.join(cls.names())}"
+    raise ParameterError(f"unknown {cls.MODEL} parameter {name!r}{hint}")
+
+
+def _code(value, spec):
+    return float(spec.choices.index(value) if spec.choices is not None else value)
+
+
+def _spec(f):
+    return f.metadata["spec"]
+
+
+def _parse(cls, name, value):
+    spec = _spec(_field(cls, name))
+    if spec.choices is not None:
+        return _parse_choice(name, value, spec)
+    return to_si(name, value, spec.unit)
+
+
+def _parse_choice(name, value, spec):
+    if isinstance(value, str):
+        text = value.strip().lower()
+        for choice in spec.choices:
+            if text == str(choice).lower():
+                return choice
+        try:
+            value = float(text)
+        except ValueError:
+            raise ParameterError(f"{name}: {value!r} is not allowed; use {spec.allowed()}") from None
+    for choice in spec.choices:
+        if not isinstance(choice, str) and not isinstance(value, bool) and value == choice:
+            return choice
+        if isinstance(choice, bool) and value is choice:
+            return choice
+    raise ParameterError(f"{name}: {value!r} is not allowed; use {spec.allowed()}")
+
+
+def _check_value(name, value, spec):
+    if spec.choices is not None:
+        if value not in spec.choices or type(value) is not type(spec.choices[0]):
+            return _parse_choice(name, value, spec)
+        return value
+    if isinstance(value, str):
+        value = to_si(name, value, spec.unit)
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
+        raise ParameterError(f"{name}: {value!r} is not a number; use {spec.allowed()}")
+    value = float(value)
+    if math.isnan(value) or (math.isinf(value) and not (spec.allow_inf and value > 0)):
+        raise ParameterError(f"{name} = {value!r} is not allowed; use {spec.allowed()}")
+    below = value <= spec.lo if spec.lo_open else value < spec.lo
+    if below or value > spec.hi:
+        shown = from_si(value, spec.unit, spec.display)
+        raise ParameterError(f"{name} = {shown:g} {spec.display} is outside the allowed range; "
+                             f"use {spec.allowed()}")
+    return value
+
+
+def _format(name, value, spec):
+    if spec.choices is not None:
+        return str(value).lower() if isinstance(value, bool) else repr(value).replace("'", '"')
+    if math.isinf(value):
+        return "inf"
+    text = _shortest(from_si(value, spec.unit, spec.display))
+    candidate = f'"{text} {spec.display}"' if spec.display else text
+    if spec.display and to_si(name, candidate.strip('"'), spec.unit) != value:
+        # The conversion does not round-trip to the bit: write SI so the file reads back exactly.
+        return f'"{value!r} {spec.unit}"' if spec.unit else repr(value)
+    return candidate
+
+
+def _shortest(x):
+    """The shortest decimal text that reads back as `x` exactly: 1e4, not 10000.0."""
+    for digits in range(1, 18):
+        text = f"{x:.{digits}g}"
+        if float(text) == x:
+            break
+    mantissa, _, exponent = text.partition("e")
+    if not exponent:
+        return mantissa
+    if -4 <= int(exponent) < 4:
+        plain = repr(float(text))
+        return plain[:-2] if plain.endswith(".0") else plain
+    return f"{mantissa}e{int(exponent)}"

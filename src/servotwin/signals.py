@@ -1,0 +1,349 @@
+"""Command and load signals: step, ramp, sine, chirp, tables, and sums of them.
+
+A signal is a function of time with an analytic rate. The solvers sample it on their
+grid as right limits (value just after t) and left limits (just before), so a step at a
+grid point is seen exactly, and the rate excludes the Dirac of a jump (the jump itself
+is the difference of the two limits).
+
+Amounts are SI floats or text with a unit (``"0.9 mm"``, ``"8 kN"``); a bare number is
+SI. A command is a position [m], a load a force [N].
+"""
+
+import csv
+import math
+import os
+import re
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import InputFileError, SignalError
+from .units import registry
+
+# What each role's amounts are measured in: (value, rate)
+ROLES = {"command": ("m", "m/s"), "load": ("N", "N/s")}
+FORMS = "step:AMP[@T0], ramp:SLOPE[@T0], sine:AMP,FREQ[@T0], chirp:AMP,F0,F1[,T1][@T0], csv:PATH"
+
+
+class Signal:
+    """Base of all signals. `unit` is the SI unit of the value, None when given bare."""
+
+    unit = None
+
+    def value(self, t, left=False):
+        raise TypeError(f"{type(self).__name__} gives no value")
+
+    def rate(self, t, left=False):
+        raise TypeError(f"{type(self).__name__} gives no rate")
+
+    def __add__(self, other):
+        return Sum((self, other))
+
+
+def _active(t, t0, left):
+    return t > t0 if left else t >= t0
+
+
+@dataclass(frozen=True)
+class Zero(Signal):
+    def value(self, t, left=False):
+        return np.zeros_like(t, dtype=float)
+
+    rate = value
+
+
+@dataclass(frozen=True)
+class Step(Signal):
+    """A step of height `amp` at `t0`."""
+
+    amp: float
+    t0: float = 0.0
+    unit: str | None = None
+
+    def value(self, t, left=False):
+        return np.where(_active(t, self.t0, left), self.amp, 0.0)
+
+    def rate(self, t, left=False):
+        return np.zeros_like(t, dtype=float)
+
+
+@dataclass(frozen=True)
+class Ramp(Signal):
+    """A ramp of slope `slope` from `t0`."""
+
+    slope: float
+    t0: float = 0.0
+    unit: str | None = None
+
+    def value(self, t, left=False):
+        return self.slope * np.maximum(t - self.t0, 0.0)
+
+    def rate(self, t, left=False):
+        return np.where(_active(t, self.t0, left), self.slope, 0.0)
+
+
+@dataclass(frozen=True)
+class Sine(Signal):
+    """amp·sin(2π·freq·(t − t0)) from `t0`."""
+
+    amp: float
+    freq: float
+    t0: float = 0.0
+    unit: str | None = None
+
+    def value(self, t, left=False):
+        w = 2.0 * math.pi * self.freq
+        return np.where(_active(t, self.t0, left), self.amp * np.sin(w * (t - self.t0)), 0.0)
+
+    def rate(self, t, left=False):
+        w = 2.0 * math.pi * self.freq
+        return np.where(_active(t, self.t0, left), self.amp * w * np.cos(w * (t - self.t0)), 0.0)
+
+
+@dataclass(frozen=True)
+class Chirp(Signal):
+    """A linear sweep amp·sin(φ(t)) from `f0` at `t0` to `f1` at `t1` [Hz]; it holds `f1`
+    after `t1`. With `t1` None the sweep spans the run."""
+
+    amp: float
+    f0: float
+    f1: float
+    t1: float | None = None
+    t0: float = 0.0
+    unit: str | None = None
+
+    def _phase(self, t):
+        t1 = float(t[-1]) if self.t1 is None else self.t1
+        span = max(t1 - self.t0, 1e-300)
+        k = (self.f1 - self.f0) / span
+        tau = np.clip(t - self.t0, 0.0, span)
+        phase = 2.0 * math.pi * (self.f0 * tau + 0.5 * k * tau**2)
+        freq = self.f0 + k * tau
+        after = np.maximum(t - self.t0 - span, 0.0)
+        return phase + 2.0 * math.pi * self.f1 * after, np.where(after > 0, self.f1, freq)
+
+    def value(self, t, left=False):
+        t = np.asarray(t, dtype=float)
+        phase, _ = self._phase(t)
+        return np.where(_active(t, self.t0, left), self.amp * np.sin(phase), 0.0)
+
+    def rate(self, t, left=False):
+        t = np.asarray(t, dtype=float)
+        phase, freq = self._phase(t)
+        return np.where(_active(t, self.t0, left),
+                        self.amp * 2.0 * math.pi * freq * np.cos(phase), 0.0)
+
+
+@dataclass(frozen=True, eq=False)
+class Table(Signal):
+    """Linear interpolation in a table (t, value); it holds the end values outside it."""
+
+    t: np.ndarray
+    v: np.ndarray
+    unit: str | None = None
+
+    def value(self, t, left=False):
+        return np.interp(t, self.t, self.v)
+
+    def rate(self, t, left=False):
+        slopes = np.diff(self.v) / np.diff(self.t)
+        side = "left" if left else "right"
+        seg = np.searchsorted(self.t, t, side=side) - 1
+        inside = (seg >= 0) & (seg < len(slopes))
+        return np.where(inside, slopes[np.clip(seg, 0, len(slopes) - 1)], 0.0)
+
+
+@dataclass(frozen=True)
+class Sum(Signal):
+    parts: tuple
+
+    @property
+    def unit(self):
+        units = {p.unit for p in self.parts} - {None}
+        return units.pop() if len(units) == 1 else (None if not units else "mixed")
+
+    def value(self, t, left=False):
+        return sum(p.value(t, left) for p in self.parts)
+
+    def rate(self, t, left=False):
+        return sum(p.rate(t, left) for p in self.parts)
+
+
+# ---- constructors with units --------------------------------------------------------
+
+_DIMENSIONS = {"m": "[length]", "N": "[force]", "m/s": "[length] / [time]",
+               "N/s": "[force] / [time]", "s": "[time]", "Hz": "1 / [time]"}
+
+
+def amount(text, kinds, what="amount"):
+    """Read `text` (number or text with a unit) as SI; return (value, unit or None).
+
+    `kinds` are the SI units the amount may have, e.g. ("m", "N").
+    """
+    if isinstance(text, (int, float)) and not isinstance(text, bool):
+        value, unit = float(text), None
+    elif isinstance(text, str):
+        value, unit = _parse_amount(text.strip(), kinds, what)
+    else:
+        raise SignalError(f"{what}: {text!r} is not a number")
+    if not math.isfinite(value):
+        raise SignalError(f"{what}: {text!r} is not finite")
+    return value, unit
+
+
+def _parse_amount(text, kinds, what):
+    try:
+        return float(text), None
+    except ValueError:
+        pass
+    ureg = registry()
+    try:
+        q = ureg.Quantity(text)
+    except Exception:
+        raise SignalError(f"{what}: cannot read {text!r} as a number with a unit") from None
+    for unit in kinds:
+        if q.dimensionality == ureg.Quantity(1, unit).dimensionality:
+            return float(q.to(unit).magnitude), unit
+    allowed = " or ".join(kinds)
+    raise SignalError(f"{what}: {text!r} has the wrong unit; expected {allowed}")
+
+
+def _time(text, what):
+    value, _ = amount(text, ("s",), what)
+    if value < 0:
+        raise SignalError(f"{what}: start time {text!r} must not be negative")
+    return value
+
+
+def _freq(text, what):
+    value, _ = amount(text, ("Hz",), what)
+    if value <= 0:
+        raise SignalError(f"{what}: frequency {text!r} must be positive")
+    return value
+
+
+def step(amp, t0=0.0):
+    """A step of `amp` (position or force, units allowed) at `t0`."""
+    value, unit = amount(amp, ("m", "N"), "step amplitude")
+    return Step(value, _time(t0, "step start"), unit)
+
+
+def ramp(slope, t0=0.0):
+    value, unit = amount(slope, ("m/s", "N/s"), "ramp slope")
+    return Ramp(value, _time(t0, "ramp start"), None if unit is None else unit.split("/")[0])
+
+
+def sine(amp, freq, t0=0.0):
+    value, unit = amount(amp, ("m", "N"), "sine amplitude")
+    return Sine(value, _freq(freq, "sine frequency"), _time(t0, "sine start"), unit)
+
+
+def chirp(amp, f0, f1, t1=None, t0=0.0):
+    value, unit = amount(amp, ("m", "N"), "chirp amplitude")
+    start = _time(t0, "chirp start")
+    end = None if t1 is None else _time(t1, "chirp end")
+    if end is not None and end <= start:
+        raise SignalError(f"chirp end {t1!r} must come after its start {t0!r}")
+    return Chirp(value, _freq(f0, "chirp f0"), _freq(f1, "chirp f1"), end, start, unit)
+
+
+def table(source, values=None):
+    """A table from arrays (t, values) or from a CSV file with columns t,value.
+
+    The value column may name its unit in brackets: ``value [mm]``.
+    """
+    if values is not None:
+        return _table(np.asarray(source, float), np.asarray(values, float), None, "table")
+    return read_table(source)
+
+
+def read_table(path):
+    name = os.fspath(path)
+    try:
+        with open(name, newline="") as fh:
+            rows = list(csv.reader(fh))
+    except FileNotFoundError:
+        raise InputFileError(f"signal file {name!r} does not exist") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputFileError(f"signal file {name!r} cannot be read: {exc}") from None
+    if not rows or len(rows[0]) < 2:
+        raise InputFileError(f"signal file {name!r}: expected a header 't,value' and rows")
+    head = [h.strip() for h in rows[0]]
+    unit_match = re.fullmatch(r"value\s*\[(.+)\]", head[1])
+    if head[0] not in ("t", "t [s]") or not (head[1] == "value" or unit_match):
+        raise InputFileError(f"signal file {name!r}: header is {','.join(head)!r}; "
+                             "expected 't,value' (or 'value [unit]')")
+    t, v = [], []
+    for number, row in enumerate(rows[1:], start=2):
+        try:
+            t.append(float(row[0]))
+            v.append(float(row[1]))
+        except (ValueError, IndexError):
+            raise InputFileError(f"signal file {name!r}, row {number}: {','.join(row)!r} "
+                                 "is not two numbers") from None
+    unit = None
+    scale = 1.0
+    if unit_match:
+        scale, unit = amount(f"1 {unit_match.group(1)}", ("m", "N"), f"signal file {name!r} unit")
+    return _table(np.array(t), np.array(v) * scale, unit, f"signal file {name!r}")
+
+
+def _table(t, v, unit, what):
+    if t.ndim != 1 or t.shape != v.shape or len(t) < 2:
+        raise InputFileError(f"{what}: needs at least two rows of (t, value) of equal length")
+    bad = np.flatnonzero(~(np.isfinite(t) & np.isfinite(v)))
+    if bad.size:
+        raise InputFileError(f"{what}, data row {bad[0] + 1}: value is not finite")
+    back = np.flatnonzero(np.diff(t) <= 0)
+    if back.size:
+        raise InputFileError(f"{what}, data row {back[0] + 2}: time {t[back[0] + 1]!r} "
+                             "does not increase")
+    return Table(t, v, unit)
+
+
+# ---- the command-line form ----------------------------------------------------------
+
+_SPLIT = re.compile(r"\+(?=(?:step|ramp|sine|chirp|csv):)")
+
+
+def parse(spec, role="command"):
+    """Read a signal specification such as ``step:0.9mm@0.01`` or
+    ``step:1mm+sine:0.1mm,10Hz``; `role` is 'command' (position) or 'load' (force)."""
+    if isinstance(spec, Signal):
+        return check_role(spec, role)
+    option = f"--{role}"
+    if not isinstance(spec, str) or not spec.strip():
+        raise SignalError(f"{option}: empty signal; use {FORMS}")
+    parts = [_parse_one(part.strip(), option) for part in _SPLIT.split(spec.strip())]
+    signal = parts[0] if len(parts) == 1 else Sum(tuple(parts))
+    return check_role(signal, role, option, spec)
+
+
+def _parse_one(text, option):
+    kind, sep, rest = text.partition(":")
+    if not sep or kind not in ("step", "ramp", "sine", "chirp", "csv"):
+        raise SignalError(f"{option}: cannot read {text!r}; use {FORMS}")
+    if kind == "csv":
+        return read_table(rest)
+    body, _, start = rest.partition("@")
+    args = [a.strip() for a in body.split(",")]
+    makers = {"step": (step, 1, 1), "ramp": (ramp, 1, 1), "sine": (sine, 2, 2),
+              "chirp": (chirp, 3, 4)}
+    maker, least, most = makers[kind]
+    if not least <= len(args) <= most or any(not a for a in args):
+        raise SignalError(f"{option}: {text!r} needs {least if least == most else f'{least}-{most}'} "
+                          f"value(s) after '{kind}:'; use {FORMS}")
+    try:
+        return maker(*args, t0=start or 0.0)
+    except SignalError as exc:
+        raise SignalError(f"{option}: {exc}") from None
+
+
+def check_role(signal, role, option=None, spec=None):
+    """Refuse a force as a command or a position as a load."""
+    option = option or f"--{role}"
+    expected = ROLES[role][0]
+    if signal.unit not in (None, expected):
+        shown = spec if spec is not None else signal
+        raise SignalError(f"{option}: {shown!r} is in {signal.unit}; a {role} is in {expected}")
+    return signal

@@ -1,0 +1,103 @@
+"""simulate(): a model, a command and a load in, a Result out."""
+
+import math
+
+import numpy as np
+
+from . import signals, stepsize
+from .errors import StepSizeError
+from .models import ehsa as ehsa_model
+from .models import msd as msd_model
+from .params import EHSA, MSD
+from .results import Result
+
+DEFAULT_T_END = 0.05  # [s] the paper's cases
+DEFAULT_DT = 1e-5  # [s] 5 steps per servovalve time constant of the default EHSA
+MAX_STEPS = 50_000_000  # beyond this a run would not fit in memory as a trajectory
+
+# The full models: parameter set type -> kernel module
+FULL_MODELS = {EHSA: ehsa_model}
+
+
+def steps(t_end, dt):
+    """The number of steps of `dt` that cover `t_end`, both validated."""
+    for name, value in (("t_end", t_end), ("dt", dt)):
+        if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
+            raise StepSizeError(f"{name} = {value!r} s is not allowed; use a positive time")
+    if dt > t_end:
+        raise StepSizeError(f"dt = {dt:g} s is longer than t_end = {t_end:g} s")
+    n = math.ceil(t_end / dt - 1e-9)
+    if n > MAX_STEPS:
+        raise StepSizeError(f"t_end/dt = {n} steps is more than {MAX_STEPS}; "
+                            "raise dt or shorten t_end")
+    return n
+
+
+def inputs(command, load, t):
+    """(command, rate, load) sampled as right limits, at step midpoints, and as left
+    limits: each an array of shape (len, 3)."""
+    mid = 0.5 * (t[:-1] + t[1:])
+
+    def stack(times, left):
+        return np.column_stack([command.value(times, left), command.rate(times, left),
+                                load.value(times, left)])
+
+    return stack(t, False), stack(mid, False), stack(t, True)
+
+
+def simulate(params, command=None, load=None, t_end=DEFAULT_T_END, dt=DEFAULT_DT, every=1):
+    """Simulate `params` (an EHSA, EMA or MSD set) from rest.
+
+    command: position command ComC [m] (a Signal or a spec such as ``"step:0.9mm"``);
+    load: external load FR [N], positive opposing positive motion; the MSD sees F = -FR.
+    every: keep every n-th sample.
+    """
+    command = signals.parse(command if command is not None else signals.Zero(), "command")
+    load = signals.parse(load if load is not None else signals.Zero(), "load")
+    if not isinstance(every, int) or every < 1:
+        raise StepSizeError(f"every = {every!r} is not allowed; use a whole number >= 1")
+    n = steps(t_end, dt)
+    t = np.arange(n + 1) * dt
+    u_right, u_mid, u_left = inputs(command, load, t)
+    if isinstance(params, MSD):
+        return _msd(params, t, dt, u_right, u_left, every)
+    module = FULL_MODELS.get(type(params))
+    if module is None:
+        raise TypeError(f"simulate() takes an EHSA, EMA or MSD parameter set, not "
+                        f"{type(params).__name__}")
+    return _full(module, params, t, dt, u_right, u_mid, u_left, every)
+
+
+def _msd(p, t, dt, u_right, u_left, every):
+    force = np.array([1.0, 1.0, -1.0])  # (y, dy, F) from (ComC, dComC, FR)
+    state = msd_model.run(p, dt, u_right * force, u_left * force)
+    keep = slice(None, None, every)
+    channels = {"y": u_right[keep, 0], "F": -u_right[keep, 2], "x": state[keep, 0],
+                "v": state[keep, 1]}
+    units = {name: unit for name, unit, _ in msd_model.CHANNELS}
+    return Result("msd", p, t[keep], channels, units)
+
+
+def _full(module, p, t, dt, u_right, u_mid, u_left, every):
+    P = p.to_array()
+    stepsize.check(fastest_modes(module, p), dt, p.MODEL)
+    n = len(t) - 1
+    out = np.empty((n // every + 1, len(module.CHANNELS)))
+    counts = np.zeros(len(module.LIMITS), dtype=np.int64)
+    module.run(P, module.initial_state(p), dt, u_right, u_mid, u_left, every, out, counts)
+    channels = {name: out[:, j] for j, (name, _, _) in enumerate(module.CHANNELS)}
+    units = {name: unit for name, unit, _ in module.CHANNELS}
+    limits = {name: counts[j] / n for j, name in enumerate(module.LIMITS)}
+    return Result(p.MODEL, p, t[::every], channels, units, limits)
+
+
+def fastest_modes(module, p):
+    """Eigenvalues of the full model linearised about rest, friction left out."""
+    P = p.replace(FSJ=0.0, FDJ=0.0).to_array()
+    x0 = module.initial_state(p)
+
+    def rates(x):
+        return module.rates(*x, 0.0, 0.0, 0.0, P, False, 0.0)[:len(x0)]
+
+    jac = stepsize.jacobian(rates, x0, module.STATE_SCALES)
+    return np.linalg.eigvals(jac)

@@ -1,0 +1,56 @@
+"""The step-size guard of the fixed-step (Runge-Kutta 4) kernels.
+
+The fastest modes are the eigenvalues of the model linearised about rest. A step for
+which the RK4 amplification |R(h·λ)| exceeds 1 on any mode is unstable: refused. A step
+with h·|λ| above ACCURATE is stable but loses accuracy on that mode: a warning, with
+the step that would be accurate.
+"""
+
+import warnings
+
+import numpy as np
+
+from .errors import StepSizeError
+
+ACCURATE = 0.5  # h·|λ| up to which RK4's error on a mode stays below ~1e-3 per step
+
+
+class StepSizeWarning(UserWarning):
+    """The time step is stable but coarse for the model's fastest mode."""
+
+
+def amplification(z):
+    """RK4's growth factor per step for the mode exp(λt), z = h·λ."""
+    return 1.0 + z + z**2 / 2.0 + z**3 / 6.0 + z**4 / 24.0
+
+
+def jacobian(rates, x0, scales, eps=1e-6):
+    """Central-difference Jacobian of `rates(x)` at `x0`, each state stepped by
+    eps times its typical size so that all columns are equally well conditioned."""
+    n = len(x0)
+    jac = np.zeros((n, n))
+    for j in range(n):
+        dx = np.zeros(n)
+        dx[j] = eps * scales[j]
+        jac[:, j] = (np.asarray(rates(x0 + dx)) - np.asarray(rates(x0 - dx))) / (2 * dx[j])
+    return jac
+
+
+def check(eigenvalues, dt, model):
+    """Refuse an unstable `dt`, warn on an inaccurate one; return the fastest |λ|."""
+    lam = np.asarray(eigenvalues, dtype=complex)
+    fastest = float(np.max(np.abs(lam))) if lam.size else 0.0
+    if fastest == 0.0:
+        return fastest
+    suggested = ACCURATE / fastest
+    if np.any(np.abs(amplification(dt * lam)) > 1.0 + 1e-12):
+        raise StepSizeError(
+            f"dt = {dt:g} s is unstable for the {model} model: its fastest mode is "
+            f"{fastest:.4g} rad/s; use dt <= {suggested:.3g} s"
+        )
+    if dt * fastest > ACCURATE:
+        warnings.warn(
+            f"dt = {dt:g} s is coarse for the {model} model's fastest mode "
+            f"({fastest:.4g} rad/s); dt <= {suggested:.3g} s keeps it accurate",
+            StepSizeWarning, stacklevel=3)
+    return fastest
