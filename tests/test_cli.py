@@ -1,0 +1,98 @@
+"""The command line as a user runs it (positive paths; bad input is in test_bad_input)."""
+
+import json
+
+import pandas as pd
+import pytest
+
+from servotwin import EHSA
+from servotwin.cli import main
+
+
+def _json(capsys, argv):
+    assert main(argv) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def test_equivalent_json_on_the_defaults(capsys):
+    out = _json(capsys, ["equivalent", "ehsa", "--json"])
+    assert out["Krel"] == pytest.approx(5e7, rel=1e-12)
+    assert out["Cass"] == pytest.approx(320050.0, rel=1e-12)
+    assert out["Crel"] == 0.0 and out["Kass"] == 0.0 and out["M"] == 200.0
+
+
+def test_set_with_units_changes_krel(capsys):
+    out = _json(capsys, ["equivalent", "ehsa", "--set", "GAP=1e5 mA/m", "--json"])
+    assert out["Krel"] == pytest.approx(5e8, rel=1e-12)
+    out = _json(capsys, ["equivalent", "ehsa", "--set", "GAP=100", "--json"])  # bare is SI
+    assert out["Krel"] == pytest.approx(5e8, rel=1e-12)
+
+
+def test_params_file_round_trip(capsys, tmp_path):
+    assert main(["params", "ehsa"]) == 0
+    text = capsys.readouterr().out
+    assert 'GAP = "1e4 mA/m"' in text
+    path = tmp_path / "ehsa.toml"
+    path.write_text(text.replace('GAP = "1e4 mA/m"', 'GAP = "2e4 mA/m"'))
+    assert EHSA.read(path).to_toml() == text.replace('"1e4 mA/m"', '"2e4 mA/m"')
+    out = _json(capsys, ["equivalent", "ehsa", "--params", str(path), "--json"])
+    assert out["Krel"] == pytest.approx(1e8)
+
+
+def test_every_parameter_is_described(capsys):
+    assert main(["params", "ehsa"]) == 0
+    lines = [ln for ln in capsys.readouterr().out.splitlines() if "=" in ln and "model" not in ln]
+    assert len(lines) == len(EHSA.names())
+    assert all("  # " in ln for ln in lines)
+
+
+@pytest.mark.parametrize("ext", ["csv", "parquet"])
+def test_simulate_writes_the_papers_signal_names(tmp_path, ext, capsys):
+    out = tmp_path / f"run.{ext}"
+    assert main(["simulate", "ehsa", "--command", "step:0.9mm", "--t-end", "20 ms",
+                 "--out", str(out), "--plot", str(tmp_path / "run.png")]) == 0
+    frame = pd.read_csv(out) if ext == "csv" else pd.read_parquet(out)
+    assert list(frame.columns) == ["t", "ComC", "Err", "Cor", "XS", "PJ", "XJ", "DXJ", "FR"]
+    assert frame["ComC"].iloc[-1] == pytest.approx(9e-4)
+    assert (tmp_path / "run.png").stat().st_size > 1000
+    assert "limits reached: none" in capsys.readouterr().out
+
+
+def test_simulate_msd_columns_and_load_sign(tmp_path):
+    out = tmp_path / "msd.csv"
+    assert main(["simulate", "msd", "--load", "step:8kN", "--t-end", "0.1", "--out",
+                 str(out)]) == 0
+    frame = pd.read_csv(out)
+    assert list(frame.columns) == ["t", "y", "F", "x", "v"]
+    assert frame["F"].iloc[-1] == -8000.0
+    assert frame["x"].iloc[-1] == pytest.approx(-8000.0 / 5e7, rel=1e-3)
+
+
+def test_compare_json(capsys):
+    out = _json(capsys, ["compare", "ehsa", "--command", "step:0.9mm", "--json"])
+    assert out["max_rel_diff"] <= 0.01
+    assert out["limits_reached"] == []
+
+
+def test_compare_reports_spool_saturation(capsys):
+    out = _json(capsys, ["compare", "ehsa", "--command", "step:5mm", "--set", "CorM=inf",
+                         "--json"])
+    assert "spool" in out["limits_reached"]
+    assert out["max_rel_diff"] > 0.05  # the equivalent cannot follow a rate-limited servo
+
+
+def test_paper_writes_figures_csvs_and_summary(tmp_path, capsys):
+    out = tmp_path / "paper"
+    assert main(["paper", "--out", str(out)]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    rows = {(r["model"], r["case"]): r for r in summary["cases"]}
+    assert {case for _, case in rows} == {"step", "load", "ramp", "stiff"}
+    keys = {"model", "case", "M", "Kass", "Krel", "Crel", "Cass", "zeta", "wn", "final_full",
+            "final_equivalent", "max_rel_diff", "nrmse", "limits_reached"}
+    for (model, case), row in rows.items():
+        assert keys <= set(row)
+        assert (out / f"{model}_{case}.png").stat().st_size > 1000
+        frame = pd.read_csv(out / f"{model}_{case}.csv")
+        assert {"t", "XJ", "x_eq"} <= set(frame.columns)
+    assert rows[("ehsa", "stiff")]["max_rel_diff"] <= 0.05
+    assert "| ehsa | step |" in (out / "summary.md").read_text()
