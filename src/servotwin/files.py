@@ -18,15 +18,16 @@ def atomic_path(path):
     if not os.path.isdir(folder):
         raise OutputFileError(f"output {path!r}: folder {folder!r} does not exist")
     suffix = os.path.splitext(path)[1]
-    fd, tmp = tempfile.mkstemp(prefix=".servotwin-", suffix=suffix, dir=folder)
-    os.close(fd)
+    tmp = None
     try:
+        fd, tmp = tempfile.mkstemp(prefix=".servotwin-", suffix=suffix, dir=folder)
+        os.close(fd)
         yield tmp
         os.replace(tmp, path)
     except OSError as exc:
         raise OutputFileError(f"output {path!r} cannot be written: {exc.strerror or exc}") from None
     finally:
-        if os.path.exists(tmp):
+        if tmp is not None and os.path.exists(tmp):
             os.remove(tmp)
 
 
@@ -39,6 +40,10 @@ def check_output(path, allowed=FORMATS, what="--out"):
     folder = os.path.dirname(os.path.abspath(os.fspath(path)))
     if not os.path.isdir(folder):
         raise OutputFileError(f"{what}: folder {folder!r} does not exist")
+    if os.path.isdir(path):
+        raise OutputFileError(f"{what}: {os.fspath(path)!r} is a folder; give a file name")
+    if not os.access(folder, os.W_OK):
+        raise OutputFileError(f"{what}: folder {folder!r} is not writable")
     return ext
 
 

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import InputFileError, SignalError
-from .units import registry
+from .units import WRONG_DIMENSION, mismatch, quantity
 
 # What each role's amounts are measured in: (value, rate)
 ROLES = {"command": ("m", "m/s"), "load": ("N", "N/s")}
@@ -196,29 +196,28 @@ def _parse_amount(text, kinds, what):
         return float(text), None
     except ValueError:
         pass
-    ureg = registry()
-    try:
-        q = ureg.Quantity(text)
-    except Exception:
-        raise SignalError(f"{what}: cannot read {text!r} as a number with a unit") from None
-    for unit in kinds:
-        if q.dimensionality == ureg.Quantity(1, unit).dimensionality:
+    q = quantity(text) if text else None
+    if q is None:
+        raise SignalError(f"{what}: cannot read {text!r} as a number with a unit")
+    problems = [mismatch(q, unit) for unit in kinds]
+    for unit, problem in zip(kinds, problems):
+        if not problem:
             return float(q.to(unit).magnitude), unit
-    allowed = " or ".join(kinds)
-    raise SignalError(f"{what}: {text!r} has the wrong unit; expected {allowed}")
+    problem = next((p for p in problems if p != WRONG_DIMENSION), "has the wrong unit")
+    raise SignalError(f"{what}: {text!r} {problem}; expected {' or '.join(kinds)}")
 
 
 def _time(text, what):
     value, _ = amount(text, ("s",), what)
     if value < 0:
-        raise SignalError(f"{what}: start time {text!r} must not be negative")
+        raise SignalError(f"{what}: {text!r} is negative; a time must be >= 0 s")
     return value
 
 
 def _freq(text, what):
     value, _ = amount(text, ("Hz",), what)
     if value <= 0:
-        raise SignalError(f"{what}: frequency {text!r} must be positive")
+        raise SignalError(f"{what}: {text!r} is not positive; a frequency must be > 0 Hz")
     return value
 
 
@@ -253,7 +252,11 @@ def table(source, values=None):
     The value column may name its unit in brackets: ``value [mm]``.
     """
     if values is not None:
-        return _table(np.asarray(source, float), np.asarray(values, float), None, "table")
+        try:
+            t, v = np.asarray(source, float), np.asarray(values, float)
+        except (TypeError, ValueError):
+            raise SignalError("table: times and values must be arrays of numbers") from None
+        return _table(t, v, None, "table", SignalError)
     return read_table(source)
 
 
@@ -266,38 +269,47 @@ def read_table(path):
         raise InputFileError(f"signal file {name!r} does not exist") from None
     except (OSError, UnicodeDecodeError) as exc:
         raise InputFileError(f"signal file {name!r} cannot be read: {exc}") from None
-    if not rows or len(rows[0]) < 2:
-        raise InputFileError(f"signal file {name!r}: expected a header 't,value' and rows")
+    if not rows:
+        raise InputFileError(f"signal file {name!r} is empty; expected a header 't,value' "
+                             "and rows")
     head = [h.strip() for h in rows[0]]
-    unit_match = re.fullmatch(r"value\s*\[(.+)\]", head[1])
-    if head[0] not in ("t", "t [s]") or not (head[1] == "value" or unit_match):
+    unit_match = re.fullmatch(r"value\s*\[(.+)\]", head[1]) if len(head) == 2 else None
+    if len(head) != 2 or head[0] not in ("t", "t [s]") or not (head[1] == "value" or unit_match):
         raise InputFileError(f"signal file {name!r}: header is {','.join(head)!r}; "
                              "expected 't,value' (or 'value [unit]')")
     t, v = [], []
     for number, row in enumerate(rows[1:], start=2):
+        if not any(cell.strip() for cell in row):
+            continue  # a blank line, often the last one
         try:
+            if len(row) != 2:
+                raise ValueError
             t.append(float(row[0]))
             v.append(float(row[1]))
-        except (ValueError, IndexError):
+        except ValueError:
             raise InputFileError(f"signal file {name!r}, row {number}: {','.join(row)!r} "
-                                 "is not two numbers") from None
+                                 "is not two numbers (t,value)") from None
     unit = None
     scale = 1.0
     if unit_match:
         scale, unit = amount(f"1 {unit_match.group(1)}", ("m", "N"), f"signal file {name!r} unit")
-    return _table(np.array(t), np.array(v) * scale, unit, f"signal file {name!r}")
+    return _table(np.array(t), np.array(v) * scale, unit, f"signal file {name!r}",
+                  InputFileError)
 
 
-def _table(t, v, unit, what):
+def _table(t, v, unit, what, error):
     if t.ndim != 1 or t.shape != v.shape or len(t) < 2:
-        raise InputFileError(f"{what}: needs at least two rows of (t, value) of equal length")
+        raise error(f"{what}: needs at least two rows of (t, value) of equal length")
     bad = np.flatnonzero(~(np.isfinite(t) & np.isfinite(v)))
     if bad.size:
-        raise InputFileError(f"{what}, data row {bad[0] + 1}: value is not finite")
+        i = bad[0]
+        raise error(f"{what}, data row {i + 1}: ({t[i]:g}, {v[i]:g}) is not finite; "
+                    "every time and value must be a finite number")
     back = np.flatnonzero(np.diff(t) <= 0)
     if back.size:
-        raise InputFileError(f"{what}, data row {back[0] + 2}: time {t[back[0] + 1]!r} "
-                             "does not increase")
+        i = back[0] + 1
+        raise error(f"{what}, data row {i + 1}: time {t[i]:g} does not increase "
+                    f"(previous {t[i - 1]:g}); times must strictly increase")
     return Table(t, v, unit)
 
 
@@ -312,7 +324,10 @@ def parse(spec, role="command"):
     if isinstance(spec, Signal):
         return check_role(spec, role)
     option = f"--{role}"
-    if not isinstance(spec, str) or not spec.strip():
+    if not isinstance(spec, str):
+        raise SignalError(f"{option}: {spec!r} is not a signal; give a Signal such as "
+                          f"servotwin.step(9e-4) or a text {FORMS}")
+    if not spec.strip():
         raise SignalError(f"{option}: empty signal; use {FORMS}")
     parts = [_parse_one(part.strip(), option) for part in _SPLIT.split(spec.strip())]
     signal = parts[0] if len(parts) == 1 else Sum(tuple(parts))
@@ -324,8 +339,16 @@ def _parse_one(text, option):
     if not sep or kind not in ("step", "ramp", "sine", "chirp", "csv"):
         raise SignalError(f"{option}: cannot read {text!r}; use {FORMS}")
     if kind == "csv":
-        return read_table(rest)
-    body, _, start = rest.partition("@")
+        if not rest.strip():
+            raise SignalError(f"{option}: {text!r} names no file; use csv:PATH")
+        try:
+            return read_table(rest.strip())
+        except InputFileError as exc:
+            raise InputFileError(f"{option}: {exc}") from None
+    body, at, start = rest.partition("@")
+    if at and not start.strip():
+        raise SignalError(f"{option}: {text!r} has no start time after '@'; use e.g. "
+                          f"{kind}:...@0.01")
     args = [a.strip() for a in body.split(",")]
     makers = {"step": (step, 1, 1), "ramp": (ramp, 1, 1), "sine": (sine, 2, 2),
               "chirp": (chirp, 3, 4)}
@@ -345,5 +368,6 @@ def check_role(signal, role, option=None, spec=None):
     expected = ROLES[role][0]
     if signal.unit not in (None, expected):
         shown = spec if spec is not None else signal
-        raise SignalError(f"{option}: {shown!r} is in {signal.unit}; a {role} is in {expected}")
+        given = "mixes m and N" if signal.unit == "mixed" else f"is in {signal.unit}"
+        raise SignalError(f"{option}: {shown!r} {given}; a {role} is in {expected}")
     return signal

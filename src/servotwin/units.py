@@ -4,9 +4,17 @@ Inner loops never see pint; they get SI floats from here.
 """
 
 import math
+import re
 from functools import lru_cache
 
 from .errors import UnitError
+
+WRONG_DIMENSION = "has the wrong dimension"
+WRONG_ANGLE = "mixes up cycles and radians (pint reads 1 Hz as 1 rad/s and 1 rad as 1)"
+MAX_POWERS = 4  # a unit such as kg*m^2/s^2 has two
+
+_POWER = re.compile(r"\*\*|\^")
+_SHORT_EXPONENT = re.compile(r"\s*[-+]?\d(\.\d+)?(?!\s*(\d|\.|\*\*|\^))")
 
 
 @lru_cache(maxsize=1)
@@ -15,6 +23,49 @@ def registry():
     import pint
 
     return pint.UnitRegistry()
+
+
+def quantity(text):
+    """`text` read by pint as a Quantity, or None when pint cannot read it."""
+    if not _tame(text):
+        return None
+    ureg = registry()
+    try:
+        q = ureg.Quantity(text)
+        # An exact integer such as (9^9)^9^... can be too large for any float.
+        return ureg.Quantity(float(q.magnitude), q.units)
+    except Exception:  # noqa: BLE001 - pint's parser raises many kinds; all mean "unreadable"
+        return None
+
+
+def _tame(text):
+    """Whether pint can read `text` in bounded time.
+
+    pint raises numbers to powers exactly, as Python integers: 9**9**9 would not
+    return. Allow only a few powers, each of a one-digit literal not raised again.
+    """
+    powers = list(_POWER.finditer(text))
+    return len(powers) <= MAX_POWERS and all(_SHORT_EXPONENT.match(text, p.end())
+                                             for p in powers)
+
+
+def mismatch(q, unit):
+    """Why the pint quantity `q` cannot be given in `unit`; '' when it can.
+
+    pint takes the radian as dimensionless, so it would convert 3183 Hz to 3183 rad/s
+    (not 2e4) and 0.7 rad to a ratio of 0.7: a different power of the angle is refused.
+    """
+    ureg = registry()
+    target = ureg.Quantity(1, unit) if unit else ureg.Quantity(1)
+    if q.dimensionality != target.dimensionality:
+        return WRONG_DIMENSION
+    if _angle_power(q) != _angle_power(target):
+        return WRONG_ANGLE
+    return ""
+
+
+def _angle_power(q):
+    return dict(q.to_root_units().unit_items()).get("radian", 0)
 
 
 def to_si(name, value, unit):
@@ -34,20 +85,17 @@ def to_si(name, value, unit):
         return float(text)
     except ValueError:
         pass
-    ureg = registry()
-    try:
-        quantity = ureg.Quantity(text)
-    except Exception:
-        raise UnitError(f"{name}: cannot read {value!r} as a quantity; give a value in {unit}") from None
-    if not isinstance(quantity, ureg.Quantity):
-        return float(quantity)
-    try:
-        magnitude = quantity.to(ureg.Unit(unit) if unit else ureg.dimensionless).magnitude
-    except Exception:
-        raise UnitError(
-            f"{name}: {value!r} has the wrong dimension; expected a value in {unit or 'no unit'}"
-        ) from None
-    return float(magnitude)
+    if "," in text:
+        # pint would read the decimal comma of "1,5 mA/m" as 15 mA/m.
+        raise UnitError(f"{name}: {value!r} has a comma; give one value with a decimal "
+                        f"point, in {unit or 'no unit'}")
+    q = quantity(text) if text else None
+    if q is None:
+        raise UnitError(f"{name}: cannot read {value!r} as a quantity; give a value in {unit}")
+    problem = mismatch(q, unit)
+    if problem:
+        raise UnitError(f"{name}: {value!r} {problem}; give a value in {unit or 'no unit'}")
+    return float(q.to(unit or registry().dimensionless).magnitude)
 
 
 def from_si(value, unit, display):

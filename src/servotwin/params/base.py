@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import InputFileError, ParameterError
+from ..errors import InputFileError, ParameterError, ServotwinError
 from ..units import from_si, to_si
 
 
@@ -33,7 +33,7 @@ class Spec:
 
     def allowed(self):
         if self.choices is not None:
-            return "one of " + ", ".join(repr(c) for c in self.choices)
+            return "one of " + ", ".join(_choice_text(c) for c in self.choices)
         low = "(" if self.lo_open else "["
         high = "]" if self.allow_inf and self.hi == math.inf else ")" if self.hi == math.inf else "]"
         unit = f" {self.display}" if self.display else ""
@@ -108,20 +108,24 @@ class ParamSet:
     @classmethod
     def read(cls, path, base=None):
         """Read a TOML parameter file; keys it leaves out keep their `base` values."""
+        name = os.fspath(path)
         try:
             with open(path, "rb") as fh:
                 data = tomllib.load(fh)
         except FileNotFoundError:
-            raise InputFileError(f"--params: file {os.fspath(path)!r} does not exist") from None
-        except (OSError, tomllib.TOMLDecodeError) as exc:
-            raise InputFileError(f"--params: cannot read {os.fspath(path)!r} as TOML: {exc}") from None
+            raise InputFileError(f"--params: file {name!r} does not exist") from None
+        except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
+            raise InputFileError(f"--params: cannot read {name!r} as TOML: {exc}") from None
         model = data.pop("model", cls.MODEL)
         if model != cls.MODEL:
             raise ParameterError(
-                f"--params: {os.fspath(path)!r} holds parameters of model {model!r}, "
+                f"--params: {name!r} holds parameters of model {model!r}, "
                 f"expected {cls.MODEL!r}"
             )
-        return cls.from_dict(data, base)
+        try:
+            return cls.from_dict(data, base)
+        except ServotwinError as exc:
+            raise type(exc)(f"--params {name!r}: {exc}") from None
 
     def to_toml(self):
         """The set as TOML text, each value in its usual unit with its description."""
@@ -161,6 +165,7 @@ def _parse(cls, name, value):
 
 
 def _parse_choice(name, value, spec):
+    given = value
     if isinstance(value, str):
         text = value.strip().lower()
         for choice in spec.choices:
@@ -169,13 +174,19 @@ def _parse_choice(name, value, spec):
         try:
             value = float(text)
         except ValueError:
-            raise ParameterError(f"{name}: {value!r} is not allowed; use {spec.allowed()}") from None
+            raise ParameterError(f"{name}: {given!r} is not allowed; "
+                                 f"use {spec.allowed()}") from None
     for choice in spec.choices:
         if not isinstance(choice, str) and not isinstance(value, bool) and value == choice:
             return choice
         if isinstance(choice, bool) and value is choice:
             return choice
-    raise ParameterError(f"{name}: {value!r} is not allowed; use {spec.allowed()}")
+    raise ParameterError(f"{name}: {given!r} is not allowed; use {spec.allowed()}")
+
+
+def _choice_text(choice):
+    # As a TOML file or --set writes it: true, not True.
+    return str(choice).lower() if isinstance(choice, bool) else repr(choice)
 
 
 def _check_value(name, value, spec):
@@ -207,7 +218,7 @@ def _format(name, value, spec):
     candidate = f'"{text} {spec.display}"' if spec.display else text
     if spec.display and to_si(name, candidate.strip('"'), spec.unit) != value:
         # The conversion does not round-trip to the bit: write SI so the file reads back exactly.
-        return f'"{value!r} {spec.unit}"' if spec.unit else repr(value)
+        return f'"{_shortest(value)} {spec.unit}"' if spec.unit else _shortest(value)
     return candidate
 
 
@@ -222,5 +233,5 @@ def _shortest(x):
         return mantissa
     if -4 <= int(exponent) < 4:
         plain = repr(float(text))
-        return plain[:-2] if plain.endswith(".0") else plain
+        return plain.removesuffix(".0")
     return f"{mantissa}e{int(exponent)}"
