@@ -18,7 +18,7 @@ the valve lag against the loop crossover Krel/Cass, and Kass/Krel (paper §1).
 import math
 from dataclasses import dataclass, field
 
-from .params import EHSA, MSD
+from .params import EHSA, EMA, MSD
 
 LAG_LIMIT = 0.1  # valve lag x crossover above which the equivalence is doubtful
 STIFFNESS_LIMIT = 0.1  # Kass/Krel above which the servo leaves a marked residual error
@@ -89,7 +89,23 @@ def ehsa_to_msd(p):
     return msd, p.TSV, "TSV"
 
 
-RULES = {EHSA: ehsa_to_msd}
+def ema_to_msd(p):
+    """DESIGN §2.4 with the inner current loop; returns (MSD, electrical lag [s], its name).
+
+    With L = 0 the current is I = Uc/R - KE*wM/(R + KI) (KI = 0: voltage drive), so the
+    motor pushes the surface with Krel·Err + Crel·dErr/dt and damps it with the back-EMF
+    term GM·KE/((R + KI)·TG²); the rotor adds JM/TG² to the mass and CM/TG² to Cass.
+    """
+    gain = p.GM / (p.R * p.TG)  # force on the surface per volt of demand [N/V]
+    msd = MSD(M=p.MJ + p.JM / p.TG**2, Kass=p.Kaer, Krel=p.GAP * gain, Crel=p.GAD * gain,
+              Cass=p.CJ + p.CM / p.TG**2 + p.GM * p.KE / ((p.R + p.KI) * p.TG**2)
+              + p.GAS * gain)
+    if p.KI > 0:
+        return msd, p.L / (p.R + p.KI), "L/(R+KI)"
+    return msd, p.L / p.R, "L/R"
+
+
+RULES = {EHSA: ehsa_to_msd, EMA: ema_to_msd}
 
 
 def _with_checks(msd, p, lag, lag_name):
@@ -109,6 +125,15 @@ def _with_checks(msd, p, lag, lag_name):
         if wh < 10 * wc:
             notes.append(f"hydraulic natural frequency {wh:.4g} rad/s is within a decade "
                          f"of the crossover {wc:.4g} rad/s: compressibility matters")
+    if math.isfinite(getattr(p, "KT", math.inf)):
+        wt = p.transmission_wn
+        checks["transmission_wn"] = wt
+        if wt < 10 * wc:
+            notes.append(f"transmission natural frequency {wt:.4g} rad/s is within a decade "
+                         f"of the crossover {wc:.4g} rad/s: its compliance matters")
+    if getattr(p, "BL", 0.0) > 0:
+        notes.append(f"backlash BL = {p.BL:g} m: inside the play the surface is not driven; "
+                     "expect lost motion up to BL")
     if getattr(p, "FSJ", 0.0) > 0 or getattr(p, "FDJ", 0.0) > 0:
         notes.append(f"friction FSJ = {p.FSJ:g} N: expect a dead band up to "
                      f"FSJ/Krel = {p.FSJ / msd.Krel:.3g} m")

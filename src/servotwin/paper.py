@@ -13,9 +13,9 @@ from importlib import resources
 from .compare import compare
 from .errors import OutputFileError
 from .files import write_table, write_text
-from .params import EHSA
+from .params import EHSA, EMA
 
-MODELS = {"ehsa": EHSA}
+MODELS = {"ehsa": EHSA, "ema": EMA}
 FIGURE_FORMATS = ("png", "svg", "pdf")
 
 

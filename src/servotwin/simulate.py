@@ -7,8 +7,9 @@ import numpy as np
 from . import signals, stepsize
 from .errors import StepSizeError
 from .models import ehsa as ehsa_model
+from .models import ema as ema_model
 from .models import msd as msd_model
-from .params import EHSA, MSD
+from .params import EHSA, EMA, MSD
 from .results import Result
 
 DEFAULT_T_END = 0.05  # [s] the paper's cases
@@ -16,7 +17,7 @@ DEFAULT_DT = 1e-5  # [s] 5 steps per servovalve time constant of the default EHS
 MAX_STEPS = 50_000_000  # beyond this a run would not fit in memory as a trajectory
 
 # The full models: parameter set type -> kernel module
-FULL_MODELS = {EHSA: ehsa_model}
+FULL_MODELS = {EHSA: ehsa_model, EMA: ema_model}
 
 
 def steps(t_end, dt):
@@ -37,12 +38,18 @@ def inputs(command, load, t):
     """(command, rate, load) sampled as right limits, at step midpoints, and as left
     limits: each an array of shape (len, 3)."""
     mid = 0.5 * (t[:-1] + t[1:])
+    return _stack(command, load, t, False), _stack(command, load, mid, False), \
+        _stack(command, load, t, True)
 
-    def stack(times, left):
-        return np.column_stack([command.value(times, left), command.rate(times, left),
-                                load.value(times, left)])
 
-    return stack(t, False), stack(mid, False), stack(t, True)
+def _stack(command, load, times, left):
+    """(command, rate, load) at `times` as one (len, 3) array; a Zero signal costs nothing."""
+    u = np.zeros((len(times), 3))
+    for j, (signal, sample) in enumerate(((command, command.value), (command, command.rate),
+                                          (load, load.value))):
+        if not isinstance(signal, signals.Zero):
+            u[:, j] = sample(times, left)
+    return u
 
 
 def simulate(params, command=None, load=None, t_end=DEFAULT_T_END, dt=DEFAULT_DT, every=1):
@@ -58,21 +65,24 @@ def simulate(params, command=None, load=None, t_end=DEFAULT_T_END, dt=DEFAULT_DT
         raise StepSizeError(f"every = {every!r} is not allowed; use a whole number >= 1")
     n = steps(t_end, dt)
     t = np.arange(n + 1) * dt
-    u_right, u_mid, u_left = inputs(command, load, t)
     if isinstance(params, MSD):
-        return _msd(params, t, dt, u_right, u_left, every)
+        # The exact stepping needs no midpoints.
+        return _msd(params, t, dt, _stack(command, load, t, False),
+                    _stack(command, load, t, True), every)
     module = FULL_MODELS.get(type(params))
     if module is None:
         raise TypeError(f"simulate() takes an EHSA, EMA or MSD parameter set, not "
                         f"{type(params).__name__}")
+    u_right, u_mid, u_left = inputs(command, load, t)
     return _full(module, params, t, dt, u_right, u_mid, u_left, every)
 
 
 def _msd(p, t, dt, u_right, u_left, every):
-    force = np.array([1.0, 1.0, -1.0])  # (y, dy, F) from (ComC, dComC, FR)
-    state = msd_model.run(p, dt, u_right * force, u_left * force)
+    u_right[:, 2] *= -1.0  # (y, dy, F) from (ComC, dComC, FR), in place: no copies
+    u_left[:, 2] *= -1.0
+    state = msd_model.run(p, dt, u_right, u_left)
     keep = slice(None, None, every)
-    channels = {"y": u_right[keep, 0], "F": -u_right[keep, 2], "x": state[keep, 0],
+    channels = {"y": u_right[keep, 0], "F": u_right[keep, 2], "x": state[keep, 0],
                 "v": state[keep, 1]}
     units = {name: unit for name, unit, _ in msd_model.CHANNELS}
     return Result("msd", p, t[keep], channels, units)

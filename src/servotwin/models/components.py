@@ -35,3 +35,29 @@ def karnopp(active, velocity, FSJ, FDJ, DV):
 @njit(cache=True, inline="always")
 def sign(x):
     return 1.0 if x > 0.0 else (-1.0 if x < 0.0 else 0.0)
+
+
+@njit(cache=True, inline="always")
+def backlash(delta, rate, half, stiffness, damping):
+    """Force [N] across a compliant transmission with play: `delta` is how far the
+    driving side leads the driven one, `rate` its rate, `half` half the total play.
+    Inside the play no force passes. In contact the spring and damper push but cannot
+    pull: a contact that separates passes no force. With no play (half = 0) the
+    transmission is a plain spring and damper, which may pull."""
+    if half == 0.0:
+        return stiffness * delta + damping * rate
+    if delta > half:
+        return max(stiffness * (delta - half) + damping * rate, 0.0)
+    if delta < -half:
+        return min(stiffness * (delta + half) + damping * rate, 0.0)
+    return 0.0
+
+
+@njit(cache=True, inline="always")
+def end_stop(x, v, limit):
+    """An ideal stop: a state past its limit is put back on it, its rate into it is lost."""
+    if x > limit:
+        return limit, min(v, 0.0)
+    if x < -limit:
+        return -limit, max(v, 0.0)
+    return x, v

@@ -48,48 +48,71 @@ KARNOPP = 1.0  # position of "karnopp" among the friction choices
 SECOND_ORDER = 1.0  # position of 2 among the valve_order choices
 
 
+# What the kernels read of a parameter set: a tuple of plain floats, held in registers
+# through the step loop (an array would be reloaded after every store to the output),
+# with the products and reciprocals computed once so that the rates divide nowhere.
+(K_GAP, K_GAD, K_GAS, K_CORM, K_ORDER, K_TSV, K_WSV, K_XSM, K_COMPRESSIBLE, K_GQ, K_PSR,
+ K_AJ, K_CJ, K_KAER, K_XJM, K_FSJ, K_FDJ, K_FRICTION, K_DV, K_TARGET, K_ITSV, K_W2, K_2ZW,
+ K_PX, K_PV, K_LEAK, K_CAP, K_IMJ) = range(28)
+
+
+@njit(cache=True)
+def constants(P):
+    """The constants of `_rates` (indices K_*), from the parameter array `P`."""
+    lam = 1.0 + P[GP] * P[CLK] / P[GQ]
+    return (P[GAP], P[GAD], P[GAS], P[CorM], P[ORDER], P[TSV], P[WSV], P[XSM],
+            P[COMPRESSIBLE], P[GQ], P[PSR], P[AJ], P[CJ], P[Kaer], P[XJM], P[FSJ], P[FDJ],
+            P[FRICTION], P[DV], P[GM] / P[KSF], 1.0 / P[TSV] if P[TSV] > 0.0 else 0.0,
+            P[WSV] ** 2, 2.0 * P[ZSV] * P[WSV], P[GP] / lam, P[GP] / P[GQ] * P[AJ] / lam,
+            P[GQ] / P[GP] + P[CLK], 2.0 * P[BE] / P[VJ], 1.0 / P[MJ])
+
+
 @njit(cache=True)
 def rates(XS, VS, PJ, XJ, DXJ, comc, dcomc, fr, P, stuck, fdir):
     """Time derivatives of the states, and the algebraic signals (Cor before and after
     its limit, effective XS, PJ, P* before its limit, active force on the piston)."""
-    cor_raw = P[GAP] * (comc - XJ) + P[GAD] * (dcomc - DXJ) - P[GAS] * DXJ
-    cor = clip(cor_raw, P[CorM])
-    target = P[GM] / P[KSF] * cor
+    return _rates(XS, VS, PJ, XJ, DXJ, comc, dcomc, fr, constants(P), stuck, fdir)
+
+
+@njit(cache=True, inline="always")
+def _rates(XS, VS, PJ, XJ, DXJ, comc, dcomc, fr, K, stuck, fdir):
+    cor_raw = K[K_GAP] * (comc - XJ) + K[K_GAD] * (dcomc - DXJ) - K[K_GAS] * DXJ
+    cor = clip(cor_raw, K[K_CORM])
+    target = K[K_TARGET] * cor
     dXS = 0.0
     dVS = 0.0
-    if P[ORDER] == SECOND_ORDER:
-        if P[WSV] == math.inf:
-            xs = clip(target, P[XSM])
+    if K[K_ORDER] == SECOND_ORDER:
+        if K[K_WSV] == math.inf:
+            xs = clip(target, K[K_XSM])
         else:
-            xs = clip(XS, P[XSM])
-            acc = P[WSV] ** 2 * (target - xs) - 2.0 * P[ZSV] * P[WSV] * VS
-            if not ((xs >= P[XSM] and VS >= 0.0 and acc > 0.0)
-                    or (xs <= -P[XSM] and VS <= 0.0 and acc < 0.0)):
+            xs = clip(XS, K[K_XSM])
+            acc = K[K_W2] * (target - xs) - K[K_2ZW] * VS
+            if not ((xs >= K[K_XSM] and VS >= 0.0 and acc > 0.0)
+                    or (xs <= -K[K_XSM] and VS <= 0.0 and acc < 0.0)):
                 dXS = VS
                 dVS = acc
-    elif P[TSV] == 0.0:
-        xs = clip(target, P[XSM])
+    elif K[K_TSV] == 0.0:
+        xs = clip(target, K[K_XSM])
     else:
-        xs = clip(XS, P[XSM])
-        dXS = gate(xs, (target - xs) / P[TSV], P[XSM])
-    if P[COMPRESSIBLE] == 1.0:
-        pj = clip(PJ, P[PSR])
+        xs = clip(XS, K[K_XSM])
+        dXS = gate(xs, (target - xs) * K[K_ITSV], K[K_XSM])
+    if K[K_COMPRESSIBLE] == 1.0:
+        pj = clip(PJ, K[K_PSR])
         pstar = pj
-        flow = P[GQ] * xs - (P[GQ] / P[GP] + P[CLK]) * pj - P[AJ] * DXJ
-        dPJ = gate(pj, 2.0 * P[BE] / P[VJ] * flow, P[PSR])
+        flow = K[K_GQ] * xs - K[K_LEAK] * pj - K[K_AJ] * DXJ
+        dPJ = gate(pj, K[K_CAP] * flow, K[K_PSR])
     else:
-        lam = 1.0 + P[GP] * P[CLK] / P[GQ]
-        pstar = (P[GP] * xs - P[GP] / P[GQ] * P[AJ] * DXJ) / lam
-        pj = clip(pstar, P[PSR])
+        pstar = K[K_PX] * xs - K[K_PV] * DXJ
+        pj = clip(pstar, K[K_PSR])
         dPJ = 0.0
-    active = P[AJ] * pj - P[CJ] * DXJ - P[Kaer] * XJ - fr
+    active = K[K_AJ] * pj - K[K_CJ] * DXJ - K[K_KAER] * XJ - fr
     if stuck:
         return dXS, dVS, dPJ, 0.0, 0.0, cor_raw, cor, xs, pj, pstar, active
-    if P[FRICTION] == KARNOPP:
-        ff = karnopp(active, DXJ, P[FSJ], P[FDJ], P[DV])
+    if K[K_FRICTION] == KARNOPP:
+        ff = karnopp(active, DXJ, K[K_FSJ], K[K_FDJ], K[K_DV])
     else:
-        ff = P[FDJ] * fdir
-    return dXS, dVS, dPJ, DXJ, (active - ff) / P[MJ], cor_raw, cor, xs, pj, pstar, active
+        ff = K[K_FDJ] * fdir
+    return dXS, dVS, dPJ, DXJ, (active - ff) * K[K_IMJ], cor_raw, cor, xs, pj, pstar, active
 
 
 @njit(cache=True)
@@ -105,17 +128,17 @@ def _record(out, row, comc, XJ, cor, xs, pj, DXJ, fr):
 
 
 @njit(cache=True)
-def _count(counts, P, r, XJ, stuck):
-    if abs(r[5]) > P[CorM]:
+def _count(counts, K, r, XJ, stuck):
+    if abs(r[5]) > K[K_CORM]:
         counts[0] += 1
-    if abs(r[7]) >= P[XSM]:
+    if abs(r[7]) >= K[K_XSM]:
         counts[1] += 1
-    if abs(r[9]) >= P[PSR]:
+    if abs(r[9]) >= K[K_PSR]:
         counts[2] += 1
-    if abs(XJ) >= P[XJM]:
+    if abs(XJ) >= K[K_XJM]:
         counts[3] += 1
-    if P[FSJ] > 0.0 and (stuck or (P[FRICTION] == KARNOPP and abs(r[3]) < P[DV]
-                                   and abs(r[10]) <= P[FSJ])):
+    if K[K_FSJ] > 0.0 and (stuck or (K[K_FRICTION] == KARNOPP and abs(r[3]) < K[K_DV]
+                                   and abs(r[10]) <= K[K_FSJ])):
         counts[4] += 1
 
 
@@ -124,45 +147,63 @@ def run(P, x0, h, u_right, u_mid, u_left, stride, out, counts):
     """Integrate from state `x0` over len(u_mid) steps of `h`; the inputs (ComC, dComC,
     FR) are sampled at each step's start (right limit), middle and end (left limit).
     Every `stride`-th sample goes to `out`; `counts` gets the steps at each limit."""
+    K = constants(P)
     XS, VS, PJ, XJ, DXJ = x0[0], x0[1], x0[2], x0[3], x0[4]
-    borello = P[FRICTION] != KARNOPP and (P[FSJ] > 0.0 or P[FDJ] > 0.0)
+    borello = K[K_FRICTION] != KARNOPP and (K[K_FSJ] > 0.0 or K[K_FDJ] > 0.0)
     n = u_mid.shape[0]
+    row = 0
     for k in range(n):
-        a, b, c = u_right[k], u_mid[k], u_left[k + 1]
-        stuck = False
-        fdir = sign(DXJ)
-        if borello and DXJ == 0.0:
-            # Four-case algorithm: at rest the surface sticks unless the active force
-            # overcomes static friction; then it breaks away in the force's direction.
-            probe = rates(XS, VS, PJ, XJ, DXJ, a[0], a[1], a[2], P, True, 0.0)
-            stuck = abs(probe[10]) <= P[FSJ]
-            fdir = 0.0 if stuck else sign(probe[10])
-        r1 = rates(XS, VS, PJ, XJ, DXJ, a[0], a[1], a[2], P, stuck, fdir)
-        if k % stride == 0:
-            _record(out, k // stride, a[0], XJ, r1[6], r1[7], r1[8], DXJ, a[2])
-        _count(counts, P, r1, XJ, stuck)
-        g = 0.5 * h
-        r2 = rates(XS + g * r1[0], VS + g * r1[1], PJ + g * r1[2], XJ + g * r1[3],
-                   DXJ + g * r1[4], b[0], b[1], b[2], P, stuck, fdir)
-        r3 = rates(XS + g * r2[0], VS + g * r2[1], PJ + g * r2[2], XJ + g * r2[3],
-                   DXJ + g * r2[4], b[0], b[1], b[2], P, stuck, fdir)
-        r4 = rates(XS + h * r3[0], VS + h * r3[1], PJ + h * r3[2], XJ + h * r3[3],
-                   DXJ + h * r3[4], c[0], c[1], c[2], P, stuck, fdir)
-        w = h / 6.0
-        XS += w * (r1[0] + 2.0 * r2[0] + 2.0 * r3[0] + r4[0])
-        VS += w * (r1[1] + 2.0 * r2[1] + 2.0 * r3[1] + r4[1])
-        PJ += w * (r1[2] + 2.0 * r2[2] + 2.0 * r3[2] + r4[2])
-        XJ += w * (r1[3] + 2.0 * r2[3] + 2.0 * r3[3] + r4[3])
-        DXJ += w * (r1[4] + 2.0 * r2[4] + 2.0 * r3[4] + r4[4])
-        XS, VS = _stop(XS, VS, P[XSM])
-        PJ = clip(PJ, P[PSR])
-        XJ, DXJ = _stop(XJ, DXJ, P[XJM])
-        if borello and fdir != 0.0 and DXJ * fdir < 0.0:
-            DXJ = 0.0  # the rate changed sign within the step: the surface stopped
+        XS, VS, PJ, XJ1, DXJ1, r1, stuck = step(XS, VS, PJ, XJ, DXJ, u_right, u_mid,
+                                                 u_left, k, h, K, borello)
+        if k == row * stride:  # no division per step
+            _record(out, row, u_right[k, 0], XJ, r1[6], r1[7], r1[8], DXJ, u_right[k, 2])
+            row += 1
+        _count(counts, K, r1, XJ, stuck)
+        XJ, DXJ = XJ1, DXJ1
+    # The final state goes back into x0 so that a run can continue in segments.
+    x0[0], x0[1], x0[2], x0[3], x0[4] = XS, VS, PJ, XJ, DXJ
     if n % stride == 0:
         a = u_right[n]
-        r = rates(XS, VS, PJ, XJ, DXJ, a[0], a[1], a[2], P, False, sign(DXJ))
+        r = _rates(XS, VS, PJ, XJ, DXJ, a[0], a[1], a[2], K, False, sign(DXJ))
         _record(out, n // stride, a[0], XJ, r[6], r[7], r[8], DXJ, a[2])
+
+
+@njit(cache=True, inline="always")
+def step(XS, VS, PJ, XJ, DXJ, u_right, u_mid, u_left, k, h, K, borello):
+    """Step k: one Runge-Kutta 4 step of `h` from the states, the inputs taken at its
+    start, middle and end. Returns the new states, the rates at the start (what a
+    record of sample k shows) and whether the surface stuck."""
+    a0, a1, a2 = u_right[k, 0], u_right[k, 1], u_right[k, 2]
+    b0, b1, b2 = u_mid[k, 0], u_mid[k, 1], u_mid[k, 2]
+    c0, c1, c2 = u_left[k + 1, 0], u_left[k + 1, 1], u_left[k + 1, 2]
+    stuck = False
+    fdir = sign(DXJ)
+    if borello and DXJ == 0.0:
+        # Four-case algorithm: at rest the surface sticks unless the active force
+        # overcomes static friction; then it breaks away in the force's direction.
+        probe = _rates(XS, VS, PJ, XJ, DXJ, a0, a1, a2, K, True, 0.0)
+        stuck = abs(probe[10]) <= K[K_FSJ]
+        fdir = 0.0 if stuck else sign(probe[10])
+    r1 = _rates(XS, VS, PJ, XJ, DXJ, a0, a1, a2, K, stuck, fdir)
+    g = 0.5 * h
+    r2 = _rates(XS + g * r1[0], VS + g * r1[1], PJ + g * r1[2], XJ + g * r1[3],
+                DXJ + g * r1[4], b0, b1, b2, K, stuck, fdir)
+    r3 = _rates(XS + g * r2[0], VS + g * r2[1], PJ + g * r2[2], XJ + g * r2[3],
+                DXJ + g * r2[4], b0, b1, b2, K, stuck, fdir)
+    r4 = _rates(XS + h * r3[0], VS + h * r3[1], PJ + h * r3[2], XJ + h * r3[3],
+                DXJ + h * r3[4], c0, c1, c2, K, stuck, fdir)
+    w = h / 6.0
+    XS += w * (r1[0] + 2.0 * r2[0] + 2.0 * r3[0] + r4[0])
+    VS += w * (r1[1] + 2.0 * r2[1] + 2.0 * r3[1] + r4[1])
+    PJ += w * (r1[2] + 2.0 * r2[2] + 2.0 * r3[2] + r4[2])
+    XJ += w * (r1[3] + 2.0 * r2[3] + 2.0 * r3[3] + r4[3])
+    DXJ += w * (r1[4] + 2.0 * r2[4] + 2.0 * r3[4] + r4[4])
+    XS, VS = _stop(XS, VS, K[K_XSM])
+    PJ = clip(PJ, K[K_PSR])
+    XJ, DXJ = _stop(XJ, DXJ, K[K_XJM])
+    if borello and fdir != 0.0 and DXJ * fdir < 0.0:
+        DXJ = 0.0  # the rate changed sign within the step: the surface stopped
+    return XS, VS, PJ, XJ, DXJ, r1, stuck
 
 
 @njit(cache=True, inline="always")

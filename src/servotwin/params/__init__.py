@@ -2,6 +2,7 @@
 
 from .base import ParamSet
 from .ehsa import EHSA
+from .ema import EMA
 from .msd import MSD
 
-__all__ = ["EHSA", "MSD", "ParamSet"]
+__all__ = ["EHSA", "EMA", "MSD", "ParamSet"]
