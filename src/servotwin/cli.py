@@ -6,7 +6,7 @@ import sys
 import warnings
 
 from . import __version__
-from .errors import ParameterError, ServotwinError
+from .errors import ParameterError, ServotwinError, UnitError
 from .files import check_output
 from .units import to_si
 
@@ -44,10 +44,25 @@ def load_params(args):
     return p
 
 
-def _seconds(name):
-    def parse(text):
-        return to_si(name, text, "s")
-    return parse
+def _seconds(text):
+    """An argparse type: a time, bare in s or with a unit ('10 us')."""
+    try:
+        return to_si("time", text, "s")
+    except UnitError:
+        # argparse names the option itself; this says what was wrong with the value.
+        raise argparse.ArgumentTypeError(f"{text!r} is not a time; give seconds, e.g. 1e-5 "
+                                         "or '10 us'") from None
+
+
+def _count(text):
+    """An argparse type: a whole number >= 1."""
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{text!r} is not allowed; use a whole number >= 1")
+    return value
 
 
 def _add_params(sub):
@@ -66,11 +81,12 @@ def _add_scenario(sub):
                      help="position command, e.g. step:0.9mm, ramp:0.1@0.01, sine:1mm,5Hz")
     sub.add_argument("--load", default=None, metavar="SPEC",
                      help="external load FR (positive opposes positive motion), e.g. step:8kN")
-    sub.add_argument("--t-end", type=_seconds("--t-end"), default=DEFAULT_T_END, metavar="T",
+    sub.add_argument("--t-end", type=_seconds, default=DEFAULT_T_END, metavar="T",
                      help=f"duration [s] (default {DEFAULT_T_END})")
-    sub.add_argument("--dt", type=_seconds("--dt"), default=DEFAULT_DT, metavar="DT",
+    sub.add_argument("--dt", type=_seconds, default=DEFAULT_DT, metavar="DT",
                      help=f"time step [s] (default {DEFAULT_DT})")
-    sub.add_argument("--every", type=int, default=1, metavar="N", help="keep every N-th sample")
+    sub.add_argument("--every", type=_count, default=1, metavar="N",
+                     help="keep every N-th sample")
     sub.add_argument("--out", metavar="FILE", help="write the run as .csv or .parquet")
     sub.add_argument("--plot", metavar="FILE", help="write a figure (.png, .svg, .pdf)")
 
@@ -106,6 +122,12 @@ def parser():
     par = subs.add_parser("params", help="print a model's default parameter file (TOML)")
     par.add_argument("model", choices=sorted(_model_sets()))
     par.set_defaults(func=cmd_params)
+
+    # The analysis, scale and monitoring commands live beside this file, one group each.
+    from . import cli_analysis, cli_monitor, cli_sweep
+
+    for group in (cli_sweep, cli_analysis, cli_monitor):
+        group.add_parsers(subs)
     return top
 
 
@@ -175,16 +197,19 @@ def cmd_params(args):
 def cmd_paper(args):
     from . import paper
 
-    rows = paper.run(args.out, args.format, progress=_progress)
+    rows = paper.run(args.out, args.format, progress=progress("paper cases", "run"))
     print(paper.table(rows), end="")
     print(f"wrote {len(rows)} figures and CSVs, summary.md and summary.json to {args.out}")
 
 
-def _progress(items):
-    from tqdm import tqdm
+def progress(desc, unit):
+    """A progress wrapper for long loops: a bar on a terminal, silent otherwise."""
+    def wrap(items):
+        from tqdm import tqdm
 
-    return tqdm(items, desc="paper cases", unit="run", file=sys.stderr,
-                disable=not sys.stderr.isatty())
+        return tqdm(items, desc=desc, unit=unit, file=sys.stderr,
+                    disable=not sys.stderr.isatty())
+    return wrap
 
 
 def _one_line_warnings(message, category, filename, lineno, file=None, line=None):
@@ -192,13 +217,15 @@ def _one_line_warnings(message, category, filename, lineno, file=None, line=None
 
 
 def main(argv=None):
-    warnings.showwarning = _one_line_warnings
-    try:
-        args = parser().parse_args(argv)
-        args.func(args)
-    except ServotwinError as exc:
-        print(f"servotwin: error: {exc}", file=sys.stderr)
-        return EXIT_BAD_INPUT
+    # Scoped, so that a program calling main() gets its own warning display back.
+    with warnings.catch_warnings():
+        warnings.showwarning = _one_line_warnings
+        try:
+            args = parser().parse_args(argv)
+            args.func(args)
+        except ServotwinError as exc:
+            print(f"servotwin: error: {exc}", file=sys.stderr)
+            return EXIT_BAD_INPUT
     return 0
 
 

@@ -1,0 +1,385 @@
+"""servotwin against its peers, side by side in one process, on the same equations.
+
+    python benchmarks/run.py            # everything, ~2-4 min on 2 cores
+    python benchmarks/run.py --quick    # no 100,000-run Monte Carlo, fewer repeats
+
+Prints each target with its measured figure and writes benchmarks/results.json. Every
+time is the best of several repeats (the machine is shared: the best is the least
+disturbed); the load average before and after is recorded with the figures.
+"""
+
+import argparse
+import importlib
+import json
+import os
+import platform
+import subprocess
+import sys
+import tempfile
+import time
+import warnings
+
+import control
+import numpy as np
+import scipy
+import scipy.signal
+from scipy.integrate import solve_ivp
+
+import servotwin as st
+from servotwin import sweep
+from servotwin.batch import simulate_batch
+from servotwin.models import msd as msd_model
+from servotwin.paper import cases
+from servotwin.reference import ehsa as reference
+
+simulate_module = importlib.import_module("servotwin.simulate")
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+STEP = "step:0.9mm"
+ACCURACY = 1e-6  # matched accuracy: max |XJ - XJ_ref| <= 1e-6 of the peak
+SAMPLE = 1e-4  # [s] the output grid on which accuracy is judged (501 samples in 0.05 s)
+
+
+def best(f, repeat):
+    """The least time of `repeat` calls of f [s]."""
+    times = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        f()
+        times.append(time.perf_counter() - start)
+    return min(times)
+
+
+# ---------------------------------------------------------------------------------------
+# MSD: one run of 1e5 steps
+def msd_single(repeat):
+    m = st.MSD()
+    dt, n = 1e-5, 100_000
+    t = np.arange(n + 1) * dt
+    command = st.step(9e-4)
+    u_right, _, u_left = simulate_module.inputs(command, st.signals.Zero(), t)
+    a, b = msd_model.matrices(m)
+    u = np.column_stack([command.value(t), command.rate(t), np.zeros_like(t)])
+    lti = scipy.signal.lti(a, b, [[1.0, 0.0]], [[0.0, 0.0, 0.0]])
+    ss = control.ss(a, b, [[1.0, 0.0]], [[0.0, 0.0, 0.0]])
+    ours = msd_model.run(m, dt, u_right, u_left)[:, 0]
+    x_lsim = scipy.signal.lsim(lti, u, t)[1]
+    x_ctrl = control.forced_response(ss, t, u.T).outputs
+    scale = np.max(np.abs(ours))
+    out = {
+        "steps": n,
+        "ours_kernel_s": best(lambda: msd_model.run(m, dt, u_right, u_left), repeat),
+        "ours_simulate_s": best(lambda: st.simulate(m, command, t_end=n * dt, dt=dt), repeat),
+        "lsim_s": best(lambda: scipy.signal.lsim(lti, u, t), max(2, repeat // 3)),
+        "forced_response_s": best(lambda: control.forced_response(ss, t, u.T),
+                                  max(2, repeat // 3)),
+        "max_diff_to_lsim": float(np.max(np.abs(ours - x_lsim)) / scale),
+        "max_diff_to_forced_response": float(np.max(np.abs(ours - x_ctrl)) / scale),
+    }
+    for peer in ("lsim", "forced_response"):
+        out[f"ratio_{peer}_kernel"] = out[f"{peer}_s"] / out["ours_kernel_s"]
+        out[f"ratio_{peer}_simulate"] = out[f"{peer}_s"] / out["ours_simulate_s"]
+    return out
+
+
+# ---------------------------------------------------------------------------------------
+# EHSA: the paper's step case at matched accuracy
+def ehsa_rhs(p, comc):
+    """The EHSA equations of the step case (first-order valve with its limit switch,
+    current and pressure limits, incompressible, no leakage or friction) as a lean
+    plain-Python right-hand side: states (XS, XJ, DXJ), a constant command `comc`."""
+    GAP, GAS, CorM, K, TSV, XSM = p.GAP, p.GAS, p.CorM, p.GM / p.KSF, p.TSV, p.XSM
+    GP, GQ, PSR, AJ, MJ, CJ, Kaer = p.GP, p.GQ, p.PSR, p.AJ, p.MJ, p.CJ, p.Kaer
+
+    def rates(t, y, comc=comc):
+        XS, XJ, DXJ = y
+        cor = min(max(GAP * (comc - XJ) - (GAS + p.GAD) * DXJ, -CorM), CorM)
+        xs = min(max(XS, -XSM), XSM)
+        dxs = (K * cor - xs) / TSV
+        if (xs >= XSM and dxs > 0) or (xs <= -XSM and dxs < 0):
+            dxs = 0.0
+        pj = min(max(GP * xs - GP / GQ * AJ * DXJ, -PSR), PSR)
+        return [dxs, DXJ, (AJ * pj - CJ * DXJ - Kaer * XJ) / MJ]
+
+    return rates
+
+
+def ehsa_matched(repeat):
+    p = st.EHSA.default()
+    t_end = 0.05
+    t_eval = np.arange(round(t_end / SAMPLE) + 1) * SAMPLE
+    _, ref, _ = reference.solve(p, STEP, None, t_eval, t_end, rtol=1e-11)
+    _, radau, _ = reference.solve(p, STEP, None, t_eval, t_end, rtol=1e-12, method="Radau")
+    peak = float(np.max(np.abs(ref)))
+
+    def error(xj):
+        return float(np.max(np.abs(np.asarray(xj) - ref)) / peak)
+
+    out = {"reference": "servotwin.reference.ehsa.solve, DOP853 rtol 1e-11",
+           "reference_vs_radau_1e-12": error(radau), "peak_m": peak}
+    # ours: the largest dt on the sample grid that meets the accuracy
+    ours = None
+    for dt in (1e-4, 5e-5, 2.5e-5, 2e-5, 1e-5, 5e-6):
+        every = round(SAMPLE / dt)
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                r = st.simulate(p, STEP, t_end=t_end, dt=dt, every=every)
+        except st.StepSizeError:
+            continue
+        if error(r["XJ"]) <= ACCURACY:
+            ours = {"dt": dt, "error": error(r["XJ"])}
+            break
+    with_warnings_off = _quiet(lambda: st.simulate(p, STEP, t_end=t_end, dt=ours["dt"],
+                                                   every=round(SAMPLE / ours["dt"])))
+    ours["s"] = best(with_warnings_off, repeat * 3)
+    out["ours"] = ours
+    rates = ehsa_rhs(p, 9e-4)
+    check = solve_ivp(rates, (0, t_end), [0.0, 0.0, 0.0], method="DOP853", rtol=1e-11,
+                      atol=1e-16, t_eval=t_eval)
+    out["lean_rhs_vs_reference"] = error(check.y[1])
+    peers = {}
+    for method in ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA"):
+        peers[method] = _loosest(
+            lambda rtol, method=method: solve_ivp(
+                rates, (0, t_end), [0.0, 0.0, 0.0], method=method, rtol=rtol,
+                atol=rtol * 1e-6, t_eval=t_eval).y[1], error, repeat)
+    out["solve_ivp"] = peers
+    fastest = min((v for v in peers.values() if v), key=lambda v: v["s"])
+    out["fastest_solve_ivp"] = fastest
+    out["ratio_fastest_solve_ivp"] = fastest["s"] / ours["s"]
+    out["input_output_response"] = _io_response(p, t_eval, error, repeat)
+    io = out["input_output_response"]
+    out["ratio_input_output_response"] = io["s"] / ours["s"] if io else None
+    out["one_second_default_dt_s"] = best(_quiet(lambda: st.simulate(p, STEP, t_end=1.0)),
+                                          repeat * 3)
+    out["one_second_default_dt_kernel_s"] = _kernel_one_second(p, repeat * 3)
+    return out
+
+
+def _loosest(solve, error, repeat):
+    """The loosest rtol (1e-3 ... 1e-12) meeting the accuracy, its error and best time."""
+    for rtol in 10.0 ** -np.arange(3, 13):
+        xj = solve(rtol)
+        if error(xj) <= ACCURACY:
+            return {"rtol": float(rtol), "error": error(xj),
+                    "s": best(lambda: solve(rtol), max(2, repeat // 2))}
+    return None
+
+
+def _io_response(p, t_eval, error, repeat):
+    rates = ehsa_rhs(p, 0.0)
+
+    def update(t, x, u, params):
+        return rates(t, x, u[0])  # the command ComC is the system's input
+
+    sys_ = control.nlsys(update, lambda t, x, u, params: x[1], inputs=1, outputs=1, states=3,
+                         name="ehsa")
+    u = np.full_like(t_eval, 9e-4)
+
+    def solve(rtol):
+        return control.input_output_response(
+            sys_, t_eval, u, [0.0, 0.0, 0.0],
+            solve_ivp_kwargs={"rtol": rtol, "atol": rtol * 1e-6},
+            solve_ivp_method="RK45").outputs
+
+    return _loosest(solve, error, repeat)
+
+
+def _kernel_one_second(p, repeat):
+    from servotwin.models import ehsa
+
+    n = 100_000
+    t = np.arange(n + 1) * 1e-5
+    u_right, u_mid, u_left = simulate_module.inputs(st.step(9e-4), st.signals.Zero(), t)
+    P, x0 = p.to_array(), ehsa.initial_state(p)
+    out = np.empty((n + 1, len(ehsa.CHANNELS)))
+    counts = np.zeros(len(ehsa.LIMITS), dtype=np.int64)
+    return best(lambda: ehsa.run(P, x0, 1e-5, u_right, u_mid, u_left, 1, out, counts), repeat)
+
+
+def _quiet(f):
+    def run():
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            return f()
+    return run
+
+
+# ---------------------------------------------------------------------------------------
+# batches: state-steps per second with metrics only
+def batches(repeat):
+    n = 5000  # the paper's 0.05 s at dt = 1e-5
+    msd_runs, ehsa_runs = 200_000, 4_000
+    base_m = st.MSD()
+    vary_m = {"Krel": np.linspace(1e7, 1e9, msd_runs)}
+    base_e = st.EHSA.default()
+    vary_e = {"GAP": np.linspace(2.0, 20.0, ehsa_runs)}
+
+    def run_m():
+        return simulate_batch(base_m, vary=vary_m, command=STEP, keep="metrics")
+
+    def run_e():
+        return simulate_batch(base_e, vary=vary_e, command=STEP, keep="metrics")
+
+    run_m(), run_e()
+    tm, te = best(run_m, repeat), best(run_e, repeat)
+    return {
+        "steps": n, "msd_runs": msd_runs, "ehsa_runs": ehsa_runs,
+        "msd_s": tm, "ehsa_s": te,
+        "msd_state_steps_per_s": 2 * msd_runs * n / tm,
+        "ehsa_states": "XS, XJ, DXJ (first-order valve, incompressible: PJ is algebraic)",
+        "ehsa_state_steps_per_s": 3 * ehsa_runs * n / te,
+        "ehsa_run_steps_per_s": ehsa_runs * n / te,
+        "threads": _threads(),
+    }
+
+
+def _threads():
+    import numba
+
+    return numba.get_num_threads()
+
+
+# ---------------------------------------------------------------------------------------
+# the paper's claim: the equivalent against the full model, one run each
+def paper_claim(repeat):
+    rows = {}
+    for case in cases():
+        p = case.params("ehsa")
+        eq = st.equivalent(p).msd
+        full = best(_quiet(lambda: st.simulate(p, case.command, case.load, case.t_end)),
+                    repeat * 3)
+        equivalent = best(lambda: st.simulate(eq, case.command, case.load, case.t_end),
+                          repeat * 3)
+        rows[case.name] = {"full_s": full, "equivalent_s": equivalent,
+                           "ratio": full / equivalent}
+    return rows
+
+
+# ---------------------------------------------------------------------------------------
+# start-up: compile time with a cold cache, and `servotwin simulate ehsa` with a warm one
+def startup(repeat):
+    code = ("import time; t = time.perf_counter(); import servotwin as st; "
+            "st.simulate(st.EHSA.default(), 'step:0.9mm'); a = time.perf_counter() - t; "
+            "from servotwin.batch import simulate_batch as b; import numpy as np; "
+            "t = time.perf_counter(); b(st.EHSA.default(), vary={'GAP': np.ones(2)}, "
+            "command='step:0.9mm', t_end=1e-3, keep='metrics'); "
+            "print(a, time.perf_counter() - t)")
+    with tempfile.TemporaryDirectory() as cache:
+        env = {**os.environ, "NUMBA_CACHE_DIR": cache}
+        cold = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                              text=True, check=True).stdout.split()
+    exe = os.path.join(os.path.dirname(sys.executable), "servotwin")
+    subprocess.run([exe, "simulate", "ehsa"], capture_output=True, check=True)  # warm cache
+    warm = best(lambda: subprocess.run([exe, "simulate", "ehsa"], capture_output=True,
+                                       check=True), repeat)
+    return {"first_call_compile_simulate_s": float(cold[0]),
+            "first_call_compile_batch_s": float(cold[1]),
+            "warm_servotwin_simulate_ehsa_wall_s": warm}
+
+
+# ---------------------------------------------------------------------------------------
+# a 100,000-run Monte Carlo of the step case, here and on a local Dask cluster
+def monte_carlo(samples):
+    p = st.EHSA.default()
+    tolerances = [sweep.tolerance("AJ", "2%", p), sweep.tolerance("GP", "5%", p),
+                  sweep.tolerance("TSV", "10%:normal", p)]
+    vary = sweep.monte_carlo(p, tolerances, samples, seed=1)
+    start = time.perf_counter()
+    here = sweep.run(p, vary, STEP)
+    t_here = time.perf_counter() - start
+    start = time.perf_counter()
+    there = sweep.run(p, vary, STEP, scheduler="local")
+    t_there = time.perf_counter() - start
+    same = all(np.array_equal(here[v].values, there[v].values) for v in here.data_vars)
+    return {"samples": samples, "here_s": t_here, "dask_local_cluster_s": t_there,
+            "identical_metrics": bool(same),
+            "max_rel_diff_median": float(np.median(here.max_rel_diff.values))}
+
+
+# ---------------------------------------------------------------------------------------
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="skip the 100,000-run Monte Carlo")
+    parser.add_argument("--repeat", type=int, default=7, help="repeats per timing (best of)")
+    args = parser.parse_args()
+    repeat = 3 if args.quick else args.repeat
+    results = {"machine": {"cpu_count": os.cpu_count(), "platform": platform.platform(),
+                           "python": platform.python_version(),
+                           "load_average_before": os.getloadavg()},
+               "versions": {"servotwin": st.__version__, "numpy": np.__version__,
+                            "scipy": scipy.__version__, "control": control.__version__}}
+    _quiet(lambda: st.simulate(st.EHSA.default(), STEP))()  # compile or load the kernels
+    sections = [("msd_single", lambda: msd_single(repeat)),
+                ("ehsa_matched", lambda: ehsa_matched(repeat)),
+                ("batches", lambda: batches(repeat)),
+                ("paper_claim", lambda: paper_claim(repeat)),
+                ("startup", lambda: startup(repeat))]
+    if not args.quick:
+        sections.append(("monte_carlo", lambda: monte_carlo(100_000)))
+    for name, section in sections:
+        start = time.perf_counter()
+        results[name] = section()
+        print(f"[{name}: {time.perf_counter() - start:.1f} s]", file=sys.stderr)
+    results["machine"]["load_average_after"] = os.getloadavg()
+    with open(os.path.join(HERE, "results.json"), "w") as fh:
+        json.dump(results, fh, indent=2)
+        fh.write("\n")
+    report(results)
+
+
+def report(r):
+    m, e, b, s = r["msd_single"], r["ehsa_matched"], r["batches"], r["startup"]
+    lines = [
+        f"load average before {r['machine']['load_average_before']}, "
+        f"after {r['machine']['load_average_after']}",
+        "MSD, one run of 1e5 steps (target >= 500x):",
+        f"  ours {m['ours_kernel_s'] * 1e3:.3f} ms (kernel on sampled inputs), "
+        f"{m['ours_simulate_s'] * 1e3:.3f} ms (st.simulate with a Signal)",
+        f"  scipy.signal.lsim {m['lsim_s'] * 1e3:.1f} ms: {m['ratio_lsim_kernel']:.0f}x kernel, "
+        f"{m['ratio_lsim_simulate']:.0f}x simulate",
+        f"  control.forced_response {m['forced_response_s'] * 1e3:.1f} ms: "
+        f"{m['ratio_forced_response_kernel']:.0f}x kernel, "
+        f"{m['ratio_forced_response_simulate']:.0f}x simulate",
+        "EHSA step case, matched accuracy <= 1e-6 of the peak:",
+        f"  ours dt = {e['ours']['dt']:g} s, error {e['ours']['error']:.2g}, "
+        f"{e['ours']['s'] * 1e3:.3f} ms",
+    ]
+    for method, v in e["solve_ivp"].items():
+        lines.append(f"  solve_ivp {method}: " + (f"rtol {v['rtol']:g}, {v['s'] * 1e3:.1f} ms"
+                                                  if v else "did not reach the accuracy"))
+    io = e["input_output_response"]
+    lines += [
+        f"  fastest solve_ivp / ours = {e['ratio_fastest_solve_ivp']:.0f}x (target >= 20x)",
+        "  control.input_output_response: " + (
+            f"rtol {io['rtol']:g}, {io['s'] * 1e3:.1f} ms, "
+            f"{e['ratio_input_output_response']:.0f}x (target >= 100x)" if io else
+            "did not reach the accuracy"),
+        f"  1 s at the default dt: {e['one_second_default_dt_s'] * 1e3:.2f} ms with "
+        f"st.simulate, {e['one_second_default_dt_kernel_s'] * 1e3:.2f} ms kernel "
+        "(target <= 5 ms)",
+        f"Batches, metrics only, {b['threads']} threads:",
+        f"  MSD {b['msd_state_steps_per_s']:.3g} state-steps/s (target >= 2e9)",
+        f"  EHSA {b['ehsa_state_steps_per_s']:.3g} state-steps/s (3 states; target >= 6e7)",
+        "Paper's claim, equivalent vs full model per run (dt 1e-5, 0.05 s):",
+    ]
+    for name, v in r["paper_claim"].items():
+        lines.append(f"  {name}: full {v['full_s'] * 1e3:.3f} ms, equivalent "
+                     f"{v['equivalent_s'] * 1e3:.3f} ms, ratio {v['ratio']:.1f}x")
+    lines += [
+        f"Start-up: first call compiles in {s['first_call_compile_simulate_s']:.1f} s "
+        f"(simulate), {s['first_call_compile_batch_s']:.1f} s (batch); warm "
+        f"`servotwin simulate ehsa` {s['warm_servotwin_simulate_ehsa_wall_s']:.2f} s wall "
+        "(target <= 2 s)",
+    ]
+    if "monte_carlo" in r:
+        mc = r["monte_carlo"]
+        lines.append(f"Monte Carlo {mc['samples']} runs: here {mc['here_s']:.1f} s, local "
+                     f"Dask cluster {mc['dask_local_cluster_s']:.1f} s, identical metrics: "
+                     f"{mc['identical_metrics']}")
+    print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,273 @@
+"""simulate_batch(): many parameter sets (and commands) in one compiled, multi-core call.
+
+    ds = st.simulate_batch(st.EHSA.default(), vary={"GAP": np.geomspace(1, 100, 50)},
+                           command="step:0.9mm", keep="metrics")
+
+The result is an xarray.Dataset with dimensions (run, time): the channels (trajectory),
+their values at t_end (final) or the metrics reduced inside the kernel (metrics), the
+fraction of steps each run spent at each limit, and the varied parameters as
+coordinates along `run` (SI). Its attrs carry the model, the base parameter set (TOML),
+the servotwin version, t_end, dt and the signals.
+"""
+
+import types
+from collections.abc import Sequence
+
+import numpy as np
+
+from . import __version__, signals, stepsize
+from .errors import ParameterError, SignalError
+from .models import ehsa as ehsa_model
+from .models import ehsa_batch, msd_batch
+from .models import msd as msd_model
+from .params import EHSA, MSD
+from .params.base import ParamSet
+from .simulate import DEFAULT_DT, DEFAULT_T_END, fastest_modes, inputs, steps
+
+KEEPS = ("trajectory", "final", "metrics")
+GUARDED_RUNS = 64  # above this many runs the step-size guard checks the extreme ones only
+MSD_COEFFICIENTS = ("M", "Kass", "Krel", "Crel", "Cass")
+
+
+def simulate_batch(params, vary=None, command=None, load=None, t_end=DEFAULT_T_END,
+                   dt=DEFAULT_DT, keep="trajectory", every=1, parallel=True):
+    """Simulate many runs from rest in one compiled call.
+
+    params: a list of parameter sets of one model (EHSA or MSD), or one set with `vary`,
+        a dict {name: array of values, one per run} (SI floats or text with units).
+    command, load: one signal (or spec) for every run, or a list with one per run.
+    keep: "trajectory" (every `every`-th sample), "final" (the channels at t_end) or
+        "metrics" (final, peak, t_peak, overshoot and, for a full model, max_diff and
+        max_rel_diff against its equivalent mass-spring-damper).
+    parallel: False runs on one thread with the GIL released, for callers that bring
+        their own parallelism (Dask workers).
+    """
+    if keep not in KEEPS:
+        raise ParameterError(f"keep = {keep!r} is not allowed; use one of {', '.join(KEEPS)}")
+    if not isinstance(every, int) or every < 1:
+        raise ParameterError(f"every = {every!r} is not allowed; use a whole number >= 1")
+    base, P, coords = parameter_arrays(params, vary)
+    runs = P.shape[0]
+    n = steps(t_end, dt)
+    t = np.arange(n + 1) * dt
+    cmds = _signals(command, "command", runs)
+    loads = _signals(load, "load", runs)
+    u_right, u_mid, u_left = _sampled(cmds, loads, t)
+    stride = every if keep == "trajectory" else 0
+    if isinstance(base, MSD):
+        data = _msd(P, dt, u_right, u_left, stride, parallel, keep)
+    elif isinstance(base, EHSA):
+        _guard(base, P, coords, dt)
+        data = _ehsa(P, dt, u_right, u_mid, u_left, stride, parallel, keep, n)
+    else:
+        raise TypeError(f"simulate_batch() takes EHSA or MSD parameter sets, not "
+                        f"{type(base).__name__}")
+    attrs = {"model": base.MODEL, "servotwin_version": __version__, "params": base.to_toml(),
+             "t_end": float(t_end), "dt": float(dt), "keep": keep,
+             "command": _describe(cmds), "load": _describe(loads)}
+    return _dataset(base, data, coords, t[::every] if keep == "trajectory" else None, attrs)
+
+
+def metric_names(base):
+    """The names of the metrics (and limit fractions) a batch of `base`'s model keeps."""
+    if isinstance(base, MSD):
+        return list(msd_batch.METRICS)
+    return [*ehsa_batch.METRICS, *(f"limit_{name}" for name in ehsa_model.LIMITS)]
+
+
+# parameter sets ---------------------------------------------------------------------
+def parameter_arrays(params, vary=None):
+    """(base set, P [runs x parameters] in the kernels' order, {name: values} of the
+    parameters that differ between runs)."""
+    if isinstance(params, ParamSet):
+        return _from_vary(params, vary or {})
+    if vary is not None:
+        raise ParameterError("vary: give either a list of parameter sets or one set with "
+                             "vary, not both")
+    if not isinstance(params, Sequence) or not params or not all(
+            isinstance(p, ParamSet) for p in params):
+        raise ParameterError("params: expected a parameter set or a non-empty list of them")
+    kinds = {type(p) for p in params}
+    if len(kinds) > 1:
+        raise ParameterError(f"params: all sets of one batch must be of one model, got "
+                             f"{', '.join(sorted(k.MODEL for k in kinds))}")
+    base = params[0]
+    P = np.array([p.to_array() for p in params])
+    coords = {name: np.array([getattr(p, name) for p in params])
+              for j, name in enumerate(base.names()) if np.any(P[:, j] != P[0, j])}
+    return base, P, coords
+
+
+def _from_vary(base, vary):
+    cls = type(base)
+    names = base.names()
+    values = {}
+    for name, given in vary.items():
+        spec = cls.spec(name)
+        if spec.choices is not None:
+            raise ParameterError(f"vary {name!r}: a switch cannot be varied as an array; "
+                                 "pass a list of parameter sets instead")
+        values[name] = _si_array(cls, name, given)
+    lengths = {len(v) for v in values.values()}
+    if len(lengths) > 1:
+        raise ParameterError(f"vary: the arrays have different lengths "
+                             f"{', '.join(f'{k}={len(v)}' for k, v in values.items())}; "
+                             "give one value per run for each")
+    runs = lengths.pop() if lengths else 1
+    P = np.tile(base.to_array(), (runs, 1))
+    for name, v in values.items():
+        P[:, names.index(name)] = v
+    _check_relations(base, values, runs)
+    return base, P, values
+
+
+def _si_array(cls, name, given):
+    spec = cls.spec(name)
+    items = np.atleast_1d(np.asarray(given, dtype=object))
+    if items.ndim != 1 or len(items) == 0:
+        raise ParameterError(f"vary {name!r}: expected a non-empty 1-D array of values")
+    if all(isinstance(x, (int, float, np.integer, np.floating)) and not isinstance(x, bool)
+           for x in items):
+        v = items.astype(float)
+    else:
+        v = np.array([cls().replace(**{name: x}).as_dict()[name] for x in items])
+    bad = np.isnan(v) | (np.isinf(v) & ~((v > 0) & spec.allow_inf))
+    bad |= (v <= spec.lo) if spec.lo_open else (v < spec.lo)
+    bad |= (v > spec.hi) & ~np.isinf(v)
+    if bad.any():
+        first = v[np.argmax(bad)]
+        raise ParameterError(f"vary {name}: {int(bad.sum())} value(s) outside the allowed "
+                             f"range, e.g. {first:g} {spec.unit}; use {spec.allowed()}")
+    return v
+
+
+def _check_relations(base, values, runs):
+    """The model's cross-parameter rules (e.g. FDJ <= FSJ), run by run."""
+    cls = type(base)
+    if cls._check_relations is ParamSet._check_relations or not values:
+        return
+    fixed = base.as_dict()
+    for r in range(runs):
+        row = types.SimpleNamespace(**{**fixed, **{k: float(v[r]) for k, v in values.items()}})
+        try:
+            cls._check_relations(row)
+        except ParameterError as exc:
+            raise ParameterError(f"vary, run {r}: {exc}") from None
+
+
+def _guard(base, P, coords, dt):
+    """The step-size guard on every run of a small batch, else on the runs at the
+    extremes of each varied parameter (where the fastest mode is fastest)."""
+    runs = P.shape[0]
+    if runs <= GUARDED_RUNS:
+        picks = range(runs)
+    else:
+        picks = sorted({0, *(int(i) for v in coords.values()
+                             for i in (np.argmin(v), np.argmax(v)))})
+    names = base.names()
+    for r in picks:
+        p = base.replace(**{name: _decoded(base, name, P[r, j])
+                            for j, name in enumerate(names)})
+        stepsize.check(fastest_modes(ehsa_model, p), dt, base.MODEL)
+
+
+def _decoded(base, name, code):
+    spec = base.spec(name)
+    return spec.choices[int(code)] if spec.choices is not None else float(code)
+
+
+# signals -----------------------------------------------------------------------------
+def _signals(given, role, runs):
+    if isinstance(given, (list, tuple)):
+        if len(given) != runs:
+            raise SignalError(f"{role}: {len(given)} signals given for {runs} runs; give one "
+                              "signal, or one per run")
+        return [signals.parse(s, role) for s in given]
+    return [signals.parse(given if given is not None else signals.Zero(), role)]
+
+
+def _sampled(cmds, loads, t):
+    """(u_right, u_mid, u_left), each (1 or runs, samples, 3) of (ComC, dComC, FR)."""
+    count = max(len(cmds), len(loads))
+    sampled = [inputs(cmds[min(r, len(cmds) - 1)], loads[min(r, len(loads) - 1)], t)
+               for r in range(count)]
+    return tuple(np.ascontiguousarray(np.stack([s[i] for s in sampled])) for i in range(3))
+
+
+def _describe(sigs):
+    return repr(sigs[0]) if len(sigs) == 1 else f"{len(sigs)} signals, one per run"
+
+
+# kernels -----------------------------------------------------------------------------
+def _msd(P, dt, u_right, u_left, stride, parallel, keep):
+    runs = P.shape[0]
+    cols = [MSD.names().index(name) for name in MSD_COEFFICIENTS]
+    G = msd_batch.coefficients(*(np.ascontiguousarray(P[:, j]) for j in cols), dt)
+    samples = (u_right.shape[1] - 1) // stride + 1 if stride else 0
+    traj = np.empty((runs, samples, 2))
+    final = np.empty((runs, 2))
+    metrics = np.empty((runs, len(msd_batch.METRICS)))
+    kernel = msd_batch.run_parallel if parallel else msd_batch.run_serial
+    kernel(G, dt, u_right, u_left, max(stride, 1), traj, final, metrics)
+    force = {"y": u_right[:, :, 0], "F": -u_right[:, :, 2]}
+    if keep == "trajectory":
+        states = {"x": traj[:, :, 0], "v": traj[:, :, 1]}
+        return {name: (("run", "time"), states[name] if name in states else
+                       np.broadcast_to(force[name][:, ::stride], (runs, samples)))
+                for name, _, _ in msd_model.CHANNELS}
+    if keep == "final":
+        ends = {"x": final[:, 0], "v": final[:, 1], "y": np.broadcast_to(force["y"][:, -1], runs),
+                "F": np.broadcast_to(force["F"][:, -1], runs)}
+        return {name: (("run",), ends[name]) for name, _, _ in msd_model.CHANNELS}
+    return {name: (("run",), metrics[:, j]) for j, name in enumerate(msd_batch.METRICS)}
+
+
+def _ehsa(P, dt, u_right, u_mid, u_left, stride, parallel, keep, n):
+    runs = P.shape[0]
+    G = msd_batch.coefficients(*ehsa_batch.equivalent_coefficients(P), dt)
+    X0 = np.zeros((runs, 5))
+    samples = n // stride + 1 if stride else 0
+    channels = [name for name, _, _ in ehsa_model.CHANNELS]
+    traj = np.empty((runs, samples, len(channels)))
+    final = np.empty((runs, len(channels)))
+    counts = np.zeros((runs, len(ehsa_model.LIMITS)), dtype=np.int64)
+    metrics = np.empty((runs, len(ehsa_batch.METRICS)))
+    kernel = ehsa_batch.run_parallel if parallel else ehsa_batch.run_serial
+    kernel(P, X0, G, dt, u_right, u_mid, u_left, max(stride, 1), traj, final, counts, metrics)
+    if keep == "trajectory":
+        data = {name: (("run", "time"), traj[:, :, j]) for j, name in enumerate(channels)}
+    elif keep == "final":
+        data = {name: (("run",), final[:, j]) for j, name in enumerate(channels)}
+    else:
+        data = {name: (("run",), metrics[:, j]) for j, name in enumerate(ehsa_batch.METRICS)}
+    for j, name in enumerate(ehsa_model.LIMITS):
+        data[f"limit_{name}"] = (("run",), counts[:, j] / n)
+    return data
+
+
+# the result --------------------------------------------------------------------------
+UNITS = {"final": "m", "peak": "m", "t_peak": "s", "overshoot": "1", "max_diff": "m",
+         "max_rel_diff": "1"}
+
+
+def _dataset(base, data, coords, time, attrs):
+    import xarray as xr
+
+    units = {name: unit for name, unit, _ in _channels(base)}
+    units.update(UNITS)
+    ds = xr.Dataset(data, attrs=attrs)
+    for name in ds.data_vars:
+        ds[name].attrs["units"] = "1" if name.startswith("limit_") else units.get(name, "")
+    ds = ds.assign_coords(run=np.arange(ds.sizes["run"]))
+    if time is not None:
+        ds = ds.assign_coords(time=("time", time, {"units": "s"}))
+    for name, values in coords.items():
+        spec = base.spec(name)
+        ds = ds.assign_coords({name: ("run", np.asarray(values),
+                                      {"units": spec.unit, "description": spec.doc})})
+    return ds
+
+
+def _channels(base):
+    return msd_model.CHANNELS if isinstance(base, MSD) else ehsa_model.CHANNELS
+

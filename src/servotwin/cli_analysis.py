@@ -1,0 +1,146 @@
+"""The analysis subcommands of `servotwin`: freqresp, validity, design.
+
+`add_parsers(subparsers)` adds them to the main `servotwin` parser.
+"""
+
+import json
+import math
+
+from .cli import PLOT_FORMATS, _add_params, load_params
+from .errors import ParameterError
+from .files import check_output
+from .units import to_si
+
+
+def _list(text):
+    return [s.strip() for s in text.split(",") if s.strip()]
+
+
+def _rad_s(name, text):
+    """A frequency in rad/s, or in Hz when it says so; None stays None."""
+    if text is None:
+        return None
+    if text.strip().lower().endswith("hz"):
+        return 2.0 * math.pi * to_si(name, text, "Hz")
+    return to_si(name, text, "rad/s")
+
+
+def _fraction(name, text):
+    """A ratio, or a percentage with '%'; None stays None."""
+    if text is None:
+        return None
+    text = text.strip()
+    if text.endswith("%"):
+        try:
+            return float(text[:-1]) / 100.0
+        except ValueError:
+            raise ParameterError(f"{name}: {text!r} is not a percentage") from None
+    return to_si(name, text, "")
+
+
+def add_parsers(subs):
+    """Add freqresp, validity and design to the `servotwin` subparsers."""
+    fr = subs.add_parser("freqresp", help="Bode plots: MSD, linearised and measured full model")
+    _add_params(fr)
+    fr.add_argument("--amplitudes", type=_list, default=None, metavar="A,B,...",
+                    help="sine amplitudes of the measured curves, units allowed (default: "
+                         "0.01, 1 and 3 times the one that reaches the rate limit)")
+    fr.add_argument("--out", metavar="FILE", help="write the Bode figure (.png, .svg, .pdf)")
+    fr.add_argument("--json", action="store_true", help="print the bandwidths as JSON")
+    fr.set_defaults(func=cmd_freqresp)
+
+    va = subs.add_parser("validity", help="where the equivalent MSD may be trusted: a map")
+    _add_params(va)
+    va.add_argument("--x", metavar="NAME:LO:HI[:N]", help="x axis (default: amplitude)")
+    va.add_argument("--y", metavar="NAME:LO:HI[:N]", help="y axis (default: TSV, or L)")
+    va.add_argument("--n", type=int, default=40, help="points per default axis (default 40)")
+    va.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
+    va.add_argument("--out", default="servotwin-validity", metavar="DIR",
+                    help="folder for validity.png, validity.csv, boundary.txt")
+    va.set_defaults(func=cmd_validity)
+
+    de = subs.add_parser("design", help="GAP, GAD, GAS for a wanted wn and zeta, checked")
+    _add_params(de)
+    de.add_argument("--wn", metavar="W", help="natural frequency [rad/s, or Hz with the unit]")
+    de.add_argument("--zeta", metavar="Z", help="damping ratio")
+    de.add_argument("--bandwidth", metavar="W",
+                    help="-3 dB bandwidth [rad/s, or Hz with the unit]")
+    de.add_argument("--overshoot", metavar="OS",
+                    help="step overshoot, a fraction or a percentage (5%%)")
+    de.add_argument("--damping", choices=["GAS", "GAD"], default="GAS",
+                    help="the gain that provides the damping (default GAS)")
+    de.add_argument("--step", default="0.9mm", metavar="AMP",
+                    help="command step the design is checked with (default 0.9mm)")
+    de.add_argument("--json", action="store_true", help="print JSON; gains in SI")
+    de.set_defaults(func=cmd_design)
+
+
+def cmd_freqresp(args):
+    from . import freqresp
+
+    if args.out:
+        check_output(args.out, PLOT_FORMATS, "--out")
+    p = load_params(args)
+    amplitudes = [freqresp.amplitude(a) for a in args.amplitudes] if args.amplitudes else None
+    fr = freqresp.analyse(p, amplitudes)
+    if args.out:
+        fr.plot(args.out)
+    rows = fr.table()
+    if args.json:
+        print(json.dumps(_finite(rows), indent=2))
+        return
+    for r in rows:
+        print(f"{r['curve']:<28} -3 dB {_hz(r['bandwidth_3db'])}   -90 deg "
+              f"{_hz(r['bandwidth_90'])}")
+
+
+def _hz(w):
+    if not math.isfinite(w):
+        return "   not reached"
+    return f"{w:9.4g} rad/s ({w / (2 * math.pi):.4g} Hz)"
+
+
+def cmd_validity(args):
+    from . import validity
+
+    p = load_params(args)
+    x = validity.parse_axis(p, args.x, args.n) if args.x else None
+    y = validity.parse_axis(p, args.y, args.n) if args.y else None
+    if args.workers is not None and args.workers < 1:
+        raise ParameterError(f"--workers {args.workers} is not allowed; use 1 or more")
+    m = validity.validity_map(p, x, y, workers=args.workers, n=args.n)
+    print(validity.write(m, args.out), end="")
+    print(f"wrote validity.png, validity.csv and boundary.txt to {args.out}")
+
+
+def cmd_design(args):
+    from .design import design
+
+    d = design(load_params(args), _rad_s("--wn", args.wn), _fraction("--zeta", args.zeta),
+               _rad_s("--bandwidth", args.bandwidth), _fraction("--overshoot", args.overshoot),
+               args.damping, args.step)
+    if args.json:
+        print(json.dumps(_finite(d.to_dict()), indent=2))
+        return
+    g = d.gains
+    print(f"GAP = {g['GAP']:.6g} (SI)\nGAD = {g['GAD']:.6g} (SI)\nGAS = {g['GAS']:.6g} (SI)\n"
+          f"equivalent: wn = {d.equivalent.wn:.6g} rad/s, zeta = {d.equivalent.zeta:.4g}\n"
+          f"check on a {d.step * 1e3:g} mm step: overshoot {d.msd_metrics['overshoot']:.2%} "
+          f"(MSD), {d.full_metrics['overshoot']:.2%} (full); max rel diff "
+          f"{d.comparison.max_rel_diff:.2%}; limits reached: "
+          f"{', '.join(d.limits_reached) or 'none'}\n"
+          f"pass back with: {' '.join('--set ' + s for s in d.to_dict()['set'])}")
+    for note in d.notes:
+        print(f"note: {note}")
+
+
+def _finite(obj):
+    """JSON has no NaN or inf: they become null."""
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    if isinstance(obj, dict):
+        return {k: _finite(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_finite(v) for v in obj]
+    return obj
+

@@ -1,0 +1,126 @@
+"""Response metrics of any Result, as a plain dict of floats (NaN where one does not
+apply). Units:
+
+    final              [m]    position at the end of the run
+    steady_state_error [m]    command - position at the end
+    rise_time          [s]    10 % to 90 % of the position's change (steps, loads)
+    settling_time_2    [s]    from the input's start until the position stays within
+    settling_time_5    [s]      2 % / 5 % of its change about its final value
+    overshoot          [-]    peak beyond the final value / change (0.226 = 22.6 %)
+    ramp_lag           [m]    command - position at the end, when the command is a ramp
+    ramp_lag_time      [s]    ramp_lag / the command's slope
+    peak_rate          [m/s]  max |surface rate|
+    peak_rate_use      [-]    peak_rate / the model's rate limit (EHSA: GQ·XSM/AJ;
+                              EMA: the no-load speed at VSAT, see RATE_LIMITS)
+    peak_<S>, <S>_use  [unit of S], [-]  max |S| and its share of its limit, for the
+                              limited signals the model has (Cor/CorM, XS/XSM, PJ/PSR,
+                              XJ/XJM, U/VSAT, I/ISAT); an infinite limit gives 0.
+
+The step metrics take the final sample as the settled value: the run must be long
+enough to settle. A command still moving at the end is taken as a ramp: the step metrics
+are NaN and the lag is read at the end.
+Crossing times are interpolated between samples.
+"""
+
+import math
+
+import numpy as np
+
+# Limited signal -> the parameter that limits it (taken when the model has both).
+LIMIT_OF = {"Cor": "CorM", "XS": "XSM", "PJ": "PSR", "XJ": "XJM", "U": "VSAT", "I": "ISAT"}
+# Surface rate at which each model saturates [m/s], from its parameters. EHSA: the spool
+# at XSM passes GQ·XSM of flow. EMA: the drive at VSAT pushes GM·VSAT/(R·TG) against
+# the passive damping CJ + CM/TG² + GM·KE/(R·TG²) (back-EMF and losses), no load.
+RATE_LIMITS = {"ehsa": lambda p: p.GQ * p.XSM / p.AJ,
+               "ema": lambda p: p.GM * p.VSAT / (p.R * p.TG)
+               / (p.CJ + p.CM / p.TG**2 + p.GM * p.KE / (p.R * p.TG**2))}
+STEP_KEYS = ("rise_time", "settling_time_2", "settling_time_5", "overshoot")
+
+
+def rate_limit(p):
+    """The model's surface-rate limit [m/s] (inf when it has none or none is known)."""
+    rule = RATE_LIMITS.get(p.MODEL)
+    return rule(p) if rule is not None else math.inf
+
+
+def response_metrics(result, command=None):
+    """Metrics of `result` (see the module's table). `command` (a Signal) gives the
+    command's slope exactly; without it the slope is read from the command channel."""
+    t, x = result.t, result.position
+    cmd = result["ComC" if "ComC" in result.channels else "y"]
+    rate = result["DXJ" if "DXJ" in result.channels else "v"]
+    start = _start(result, cmd)
+    slope = _slope(t, cmd, command)
+    out = {"final": float(x[-1]), "steady_state_error": float(cmd[-1] - x[-1])}
+    if slope != 0.0:
+        out.update(dict.fromkeys(STEP_KEYS, math.nan), ramp_lag=float(cmd[-1] - x[-1]),
+                   ramp_lag_time=float((cmd[-1] - x[-1]) / slope))
+    else:
+        out.update(step_metrics(t[start:], x[start:]), ramp_lag=math.nan,
+                   ramp_lag_time=math.nan)
+    peak = float(np.max(np.abs(rate)))
+    out.update(peak_rate=peak, peak_rate_use=_use(peak, rate_limit(result.params)))
+    out.update(limit_use(result))
+    return out
+
+
+def step_metrics(t, x):
+    """Rise time, settling times and overshoot of x(t) from x[0] to x[-1]."""
+    change = x[-1] - x[0]
+    if change == 0.0:
+        return dict.fromkeys(STEP_KEYS, math.nan)
+    u = (x - x[0]) / change  # 0 at the start, 1 at the end
+    rise = _first(t, u, 0.9) - _first(t, u, 0.1)
+    return {"rise_time": rise, "settling_time_2": _settling(t, u, 0.02),
+            "settling_time_5": _settling(t, u, 0.05),
+            "overshoot": max(0.0, float(np.max(u)) - 1.0)}
+
+
+def limit_use(result):
+    """peak_<S> and <S>_use for each limited signal of the result's model."""
+    out = {}
+    for name, limit in LIMIT_OF.items():
+        if name in result.channels and hasattr(result.params, limit):
+            peak = float(np.max(np.abs(result[name])))
+            out[f"peak_{name}"] = peak
+            out[f"{name}_use"] = _use(peak, getattr(result.params, limit))
+    return out
+
+
+def _use(peak, limit):
+    return 0.0 if math.isinf(limit) else peak / limit
+
+
+def _start(result, cmd):
+    """The first sample at which an input (command or load) is non-zero."""
+    load = result["FR" if "FR" in result.channels else "F"]
+    active = np.flatnonzero((cmd != 0.0) | (load != 0.0))
+    return int(active[0]) if active.size else 0
+
+
+def _slope(t, cmd, command):
+    if command is not None:
+        return float(command.rate(t[-1:], left=True)[0])
+    if len(t) < 3:
+        return 0.0
+    slope = (cmd[-1] - cmd[-2]) / (t[-1] - t[-2])
+    scale = max(float(np.max(np.abs(cmd))), 1e-300) / (t[-1] - t[0])
+    return float(slope) if abs(slope) > 1e-9 * scale else 0.0
+
+
+def _first(t, u, level):
+    """The first time u reaches `level`, interpolated."""
+    k = int(np.argmax(u >= level))
+    if k == 0:
+        return float(t[0])
+    return float(t[k - 1] + (level - u[k - 1]) / (u[k] - u[k - 1]) * (t[k] - t[k - 1]))
+
+
+def _settling(t, u, band):
+    """Time from t[0] after which |u - 1| stays within `band`, interpolated."""
+    outside = np.flatnonzero(np.abs(u - 1.0) > band)
+    if outside.size == 0:
+        return 0.0
+    k = int(outside[-1])
+    e0, e1 = abs(u[k] - 1.0), abs(u[k + 1] - 1.0)
+    return float(t[k] + (e0 - band) / (e0 - e1) * (t[k + 1] - t[k]) - t[0])

@@ -1,0 +1,314 @@
+"""A streaming fault monitor on the equivalent mass-spring-damper.
+
+Each sample k brings the command ComC_k [m], the measured position XJ_k [m] and, where
+it is known, the load FR_k [N]. The monitor steps the MSD with its exact discrete
+matrices (servotwin.models.msd.discretise), the command and load taken piecewise
+linear between samples (exact for what a sampled record can show), predicts
+XJ_k, and tests the residual r_k = XJ_k - prediction:
+
+    threshold  |r_k| > c*sigma                    (a sudden large fault)
+    CUSUM      g+ = max(0, g+ + r/sigma - k)      (a small persistent offset)
+               g- = max(0, g- - r/sigma - k),     alarm when g+ or g- > h
+
+c and h come from the false-alarm rate wanted (alarms per second of nominal running),
+shared equally by the threshold and the two CUSUM sides: c from the Gaussian tail,
+h from Siegmund's approximation of the CUSUM's in-control run length.
+
+The predictor runs open loop on the command: it is never corrected by the
+measurement. So the residual is the whole effect of a fault on the trajectory (a leak
+or a gain loss shows as the accumulated tracking difference, a jam as a growing gap),
+and the transducer noise enters once, not fed back into the prediction. The price:
+model mismatch (an unknown load, the lag the MSD leaves out) goes into the residual
+undiminished. An observer corrected by the measurement would shrink that, but it
+shrinks a slow fault's signature by the same factor, leaving only its fast transient.
+The mismatch is kept small instead by predicting with the *apparent* equivalent
+(`apparent`): a lag tau (valve TSV, or 2 ZSV/WSV; electrical L/R) in the force path
+turns (M s^2 + C0 s)(1 + tau s) into (M + C0 tau) s^2 + C0 s + M tau s^3, where C0 is
+the damping that does not pass through the lag (CJ and the valve's flow-pressure term
+for the EHSA; CJ and CM/TG^2 for the EMA). Dropping the s^3 term, the MSD with mass
+M + C0 tau matches the full model to second order; on the default EHSA it divides the
+worst mismatch on validity-region commands by about 3.5. `sigma` is then calibrated on
+nominal data (Monitor.calibrate) rather than set to the bare transducer noise.
+
+`update()` is one compiled call per sample (on-board use); `replay()` runs whole arrays
+in one compiled loop. `state()` / `Monitor.restore()` save and restore everything as a
+dict of floats (JSON-ready).
+"""
+
+import functools
+import math
+
+import numpy as np
+import scipy.optimize
+import scipy.stats
+from numba import njit
+
+from .equivalence import equivalent
+from .errors import ParameterError
+from .models.msd import discretise, matrices
+
+# Detector flags, as bits of the integer update() returns.
+THRESHOLD, CUSUM_HIGH, CUSUM_LOW = 1, 2, 4
+FLAGS = {THRESHOLD: "threshold", CUSUM_HIGH: "cusum_high", CUSUM_LOW: "cusum_low"}
+
+# Layout of the monitor's one float array: constants, then the running state.
+_CONST = ("a00", "a01", "a10", "a11", "px0", "px1", "qx0", "qx1", "pv0", "pv1", "qv0", "qv1",
+          "inv_sigma", "k", "h", "c", "eq_y", "eq_f")
+_STATE = ("x", "v", "y", "F", "gp", "gm", "started", "n", "alarm", "first")
+FIELDS = _CONST + _STATE
+_I = {name: j for j, name in enumerate(FIELDS)}
+X, V, Y, F, GP, GM, STARTED, N, ALARM, FIRST = (_I[n] for n in _STATE)
+EQ_Y, EQ_F = _I["eq_y"], _I["eq_f"]
+
+
+@njit(cache=True, inline="always")
+def _advance(s, y, z, f):
+    """One sample: advance the prediction to it, test the residual; (residual, flags)."""
+    if s[STARTED] == 0.0:
+        # Start at the static equilibrium of the first command and load: the servo is
+        # taken to be settled when monitoring begins (not at the noisy first reading).
+        s[X] = s[EQ_Y] * y + s[EQ_F] * f
+        s[V] = 0.0
+        s[STARTED] = 1.0
+    else:
+        x, v, y0, f0 = s[X], s[V], s[Y], s[F]
+        s[X] = s[0] * x + s[1] * v + s[4] * y0 + s[5] * y + s[6] * f0 + s[7] * f
+        s[V] = s[2] * x + s[3] * v + s[8] * y0 + s[9] * y + s[10] * f0 + s[11] * f
+    s[Y] = y
+    s[F] = f
+    r = z - s[X]
+    u = r * s[12]
+    gp = max(0.0, s[GP] + u - s[13])
+    gm = max(0.0, s[GM] - u - s[13])
+    s[GP] = gp
+    s[GM] = gm
+    flags = 0
+    if abs(u) > s[15]:
+        flags |= 1
+    if gp > s[14]:
+        flags |= 2
+    if gm > s[14]:
+        flags |= 4
+    if flags != 0 and s[ALARM] == 0.0:
+        s[FIRST] = s[N]
+    s[ALARM] = float(int(s[ALARM]) | flags)
+    s[N] += 1.0
+    return r, flags
+
+
+@njit(cache=True)
+def _update(s, y, z, f):
+    return _advance(s, y, z, f)
+
+
+@njit(cache=True)
+def _replay(s, y, z, f, residual, flags):
+    """_advance over arrays, the state held in locals (registers) through the loop.
+    An empty `f` is no load: not read at all, which saves a third of the memory traffic."""
+    n = y.shape[0]
+    load = f.shape[0] > 0
+    start = 0
+    if n > 0 and s[STARTED] == 0.0:
+        residual[0], flags[0] = _advance(s, y[0], z[0], -f[0] if load else 0.0)
+        start = 1
+    a00, a01, a10, a11 = s[0], s[1], s[2], s[3]
+    px0, px1, qx0, qx1, pv0, pv1, qv0, qv1 = s[4], s[5], s[6], s[7], s[8], s[9], s[10], s[11]
+    inv, kk, h, c = s[12], s[13], s[14], s[15]
+    x, v, y0, f0, gp, gm = s[X], s[V], s[Y], s[F], s[GP], s[GM]
+    alarm = int(s[ALARM])
+    first = s[FIRST]
+    count = s[N]
+    for k in range(start, n):
+        yk = y[k]
+        fk = -f[k] if load else 0.0
+        xn = a00 * x + a01 * v + px0 * y0 + px1 * yk + qx0 * f0 + qx1 * fk
+        v = a10 * x + a11 * v + pv0 * y0 + pv1 * yk + qv0 * f0 + qv1 * fk
+        x = xn
+        y0 = yk
+        f0 = fk
+        r = z[k] - x
+        u = r * inv
+        gp = max(0.0, gp + u - kk)
+        gm = max(0.0, gm - u - kk)
+        fl = int(abs(u) > c) | (int(gp > h) << 1) | (int(gm > h) << 2)
+        residual[k] = r
+        flags[k] = fl
+        if fl != 0 and alarm == 0:
+            first = count + (k - start)
+        alarm |= fl
+    s[X], s[V], s[Y], s[F], s[GP], s[GM] = x, v, y0, f0, gp, gm
+    s[ALARM] = float(alarm)
+    s[FIRST] = first
+    s[N] = count + (n - start)
+
+
+@functools.lru_cache(maxsize=64)
+def cusum_threshold(k, arl):
+    """The CUSUM threshold h whose in-control average run length is `arl` samples for
+    N(0,1) increments and reference value k (Siegmund's approximation)."""
+    def arl_of(h):
+        b = h + 1.166
+        return (math.exp(2 * k * b) - 2 * k * b - 1) / (2 * k * k)
+
+    return scipy.optimize.brentq(lambda h: math.log(arl_of(h)) - math.log(arl), 0.0,
+                                 200.0 / k)
+
+
+def apparent(params):
+    """The equivalent MSD of `params` with the apparent mass M + C0*tau (see above);
+    an MSD is returned as it is."""
+    from .params import EHSA, EMA
+
+    eq = equivalent(params)
+    tau = eq.checks.get("lag", 0.0)
+    if isinstance(params, EHSA):
+        lam = 1.0 + params.GP * params.CLK / params.GQ
+        c0 = params.CJ + params.GP / params.GQ * params.AJ**2 / lam
+    elif isinstance(params, EMA):
+        c0 = params.CJ + params.CM / params.TG**2
+    else:
+        return eq.msd
+    return eq.msd.replace(M=eq.msd.M + c0 * tau)
+
+
+@functools.lru_cache(maxsize=64)
+def _gauss_threshold(tail):
+    """c with P(N(0,1) > c) = tail."""
+    return float(scipy.stats.norm.isf(tail))
+
+
+class Monitor:
+    """The streaming monitor. Build it with Monitor.for_model(params, dt, ...)."""
+
+    def __init__(self, s, msd, dt):
+        self._s = s
+        self.msd = msd
+        self.dt = dt
+
+    @classmethod
+    def for_model(cls, params, dt, sigma=1e-6, false_alarm_rate=1e-4, k=1.0, msd=None):
+        """A monitor on the apparent equivalent of `params` (EHSA, EMA or MSD), sampled
+        every `dt` [s]; `sigma` [m] the rms of the nominal residual, `false_alarm_rate`
+        [1/s] the alarms per second allowed in nominal running, `k` the CUSUM reference
+        value in sigmas (half the offset it detects fastest). `msd` (an MSD) replaces
+        the equivalent, e.g. by an identified one."""
+        for name, value in (("dt", dt), ("sigma", sigma), ("false_alarm_rate",
+                                                           false_alarm_rate), ("k", k)):
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+                raise ParameterError(f"monitor {name} = {value!r} is not allowed; use a "
+                                     "positive finite number")
+        model = msd if msd is not None else apparent(params)
+        s = np.zeros(len(FIELDS))
+        ad, b0, b1 = discretise(*matrices(model), dt)
+        # Inputs (y, dy, F) with y and F linear between samples, dy their slope.
+        rate = (b0[:, 1] + b1[:, 1]) / dt
+        s[0:4] = ad.ravel()
+        s[4], s[5] = b0[0, 0] - rate[0], b1[0, 0] + rate[0]
+        s[6], s[7] = b0[0, 2], b1[0, 2]
+        s[8], s[9] = b0[1, 0] - rate[1], b1[1, 0] + rate[1]
+        s[10], s[11] = b0[1, 2], b1[1, 2]
+        stiffness = model.Kass + model.Krel
+        s[EQ_Y], s[EQ_F] = model.Krel / stiffness, 1.0 / stiffness
+        mon = cls(s, model, dt)
+        mon.tune(sigma, false_alarm_rate, k)
+        return mon
+
+    def tune(self, sigma, false_alarm_rate, k=1.0):
+        """Set the detector for residual rms `sigma` [m] and `false_alarm_rate` [1/s]:
+        a third of the rate to each of the threshold and the two CUSUM sides."""
+        per_sample = false_alarm_rate * self.dt / 3.0
+        s = self._s
+        s[_I["inv_sigma"]] = 1.0 / sigma
+        s[_I["k"]] = k
+        s[_I["c"]] = _gauss_threshold(per_sample / 2.0)
+        s[_I["h"]] = cusum_threshold(k, 1.0 / per_sample)
+        self.sigma = sigma
+        self.false_alarm_rate = false_alarm_rate
+
+    def calibrate(self, records, false_alarm_rate=None, k=None, margin=1.5):
+        """Set sigma to `margin` times the largest residual rms of nominal `records`
+        (each replayed from a fresh start), then tune."""
+        rms = []
+        for rec in records:
+            trial = self.fresh()
+            r, _ = trial.replay(rec.ComC, rec.XJ, rec.FR)
+            rms.append(float(np.sqrt(np.mean(r**2))))
+        self.tune(margin * max(rms), false_alarm_rate or self.false_alarm_rate,
+                  k or float(self._s[_I["k"]]))
+        return self.sigma
+
+    # running --------------------------------------------------------------------------
+    def start(self, XJ, DXJ=0.0, ComC=0.0, FR=0.0):
+        """Set the predicted state at the current sample (instead of starting from the
+        first reading at rest); the next update() is the following sample."""
+        s = self._s
+        s[X], s[V], s[Y], s[F], s[STARTED] = XJ, DXJ, ComC, -FR, 1.0
+
+    def update(self, ComC, XJ, FR=0.0):
+        """One sample: (residual [m], flags) with flags a bitmask of THRESHOLD,
+        CUSUM_HIGH, CUSUM_LOW (0: no alarm on this sample)."""
+        return _update(self._s, ComC, XJ, -FR)
+
+    def replay(self, ComC, XJ, FR=None):
+        """Whole arrays at once (continuing from the current state):
+        (residuals [m], flags per sample as uint8)."""
+        y = np.ascontiguousarray(ComC, dtype=np.float64)
+        z = np.ascontiguousarray(XJ, dtype=np.float64)
+        f = np.zeros(0) if FR is None else np.ascontiguousarray(FR, dtype=np.float64)
+        if not (y.shape == z.shape and y.ndim == 1 and (FR is None or f.shape == y.shape)):
+            raise ParameterError(f"replay: ComC, XJ and FR must be 1-D arrays of one length, "
+                                 f"not {y.shape}, {z.shape}, {f.shape}")
+        residual = np.empty_like(y)
+        flags = np.empty(y.shape, dtype=np.uint8)
+        _replay(self._s, y, z, f, residual, flags)
+        return residual, flags
+
+    # state ----------------------------------------------------------------------------
+    @property
+    def alarm(self):
+        """The detectors that have fired since the start, as names."""
+        code = int(self._s[ALARM])
+        return [name for bit, name in FLAGS.items() if code & bit]
+
+    @property
+    def first_alarm(self):
+        """The sample index of the first alarm, or None."""
+        return int(self._s[FIRST]) if self._s[ALARM] else None
+
+    @property
+    def prediction(self):
+        return float(self._s[X])
+
+    def detector(self):
+        """The detector state: CUSUM sums, their threshold, the threshold test."""
+        s = self._s
+        return {"cusum_high": float(s[GP]), "cusum_low": float(s[GM]), "h": float(s[_I["h"]]),
+                "c": float(s[_I["c"]]), "sigma": self.sigma, "alarm": self.alarm,
+                "first_alarm": self.first_alarm}
+
+    def state(self):
+        """Everything, as a dict of floats: Monitor.restore(state) continues exactly."""
+        out = {name: float(v) for name, v in zip(FIELDS, self._s)}
+        out.update(dt=self.dt, sigma=self.sigma, false_alarm_rate=self.false_alarm_rate,
+                   msd=self.msd.as_dict())
+        return out
+
+    @classmethod
+    def restore(cls, state):
+        from .params import MSD
+
+        missing = [n for n in FIELDS + ("dt", "sigma", "false_alarm_rate", "msd")
+                   if n not in state]
+        if missing:
+            raise ParameterError(f"monitor state lacks {', '.join(missing)}")
+        s = np.array([float(state[n]) for n in FIELDS])
+        mon = cls(s, MSD(**state["msd"]), float(state["dt"]))
+        mon.sigma = float(state["sigma"])
+        mon.false_alarm_rate = float(state["false_alarm_rate"])
+        return mon
+
+    def fresh(self):
+        """The same monitor, its running state back at the start."""
+        mon = Monitor.restore(self.state())
+        mon._s[len(_CONST):] = 0.0
+        return mon

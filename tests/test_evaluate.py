@@ -1,0 +1,70 @@
+"""The evaluation harness: every fault at its default severity detected, the required
+ones within 50 ms of onset, faults named, and the table and plot written."""
+
+import json
+import os
+
+import pytest
+
+from servotwin import EHSA, EMA, evaluate, faults
+from servotwin.cli import main
+
+FAST = ("leakage", "friction", "valve_gain", "spool_jam", "sensor_bias")
+
+
+@pytest.fixture(scope="module")
+def ehsa_evaluation():
+    return evaluate.evaluate(EHSA.default(), nominal=5, with_isolation=False)
+
+
+def test_every_ehsa_fault_is_detected(ehsa_evaluation):
+    rows = {r["fault"]: r for r in ehsa_evaluation.rows}
+    assert set(rows) == set(faults.faults_for("ehsa"))
+    assert all(r["detected"] for r in rows.values())
+    assert ehsa_evaluation.false_alarms == 0
+
+
+@pytest.mark.parametrize("name", FAST)
+def test_required_faults_within_50_ms(ehsa_evaluation, name):
+    row = next(r for r in ehsa_evaluation.rows if r["fault"] == name)
+    assert 0.0 <= row["delay_ms"] < 50.0
+
+
+def test_every_ema_fault_is_detected():
+    ev = evaluate.evaluate(EMA.default(), nominal=3, with_isolation=False)
+    assert all(r["detected"] for r in ev.rows) and ev.false_alarms == 0
+
+
+@pytest.mark.parametrize("name", ["leakage", "spool_jam", "sensor_bias", "torque_motor"])
+def test_isolation_names_the_fault(name):
+    """A torque-motor loss is named together with the valve-gain and supply losses:
+    from XJ alone all three are the same loss of Krel."""
+    ev = evaluate.evaluate(EHSA.default(), nominal=1, names=[name])
+    row = ev.rows[0]
+    assert row["isolated"], row
+    if name == "torque_motor":
+        assert "valve_gain" in row["named"].split("|")
+
+
+def test_outputs_are_written(ehsa_evaluation, tmp_path):
+    evaluate.write(ehsa_evaluation, tmp_path / "out")
+    names = sorted(os.listdir(tmp_path / "out"))
+    assert names == ["delays.png", "summary.json", "table.csv", "table.md"]
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert len(summary["faults"]) == len(ehsa_evaluation.rows)
+    assert (tmp_path / "out" / "delays.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_cli_faults_evaluate(tmp_path, capsys):
+    out = tmp_path / "ev"
+    assert main(["faults", "evaluate", "--fault", "spool_jam", "--runs", "2",
+                 "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "| spool_jam |" in text and "False alarms: 0 in 2" in text
+    assert (out / "table.csv").exists()
+
+
+def test_cli_unknown_fault_is_one_line(capsys):
+    assert main(["faults", "evaluate", "--fault", "leak"]) == 2
+    err = capsys.readouterr().err
+    assert "leak" in err and err.count("\n") == 1
