@@ -79,6 +79,26 @@ def test_compare_reports_spool_saturation(capsys):
                          "--json"])
     assert "spool" in out["limits_reached"]
     assert out["max_rel_diff"] > 0.05  # the equivalent cannot follow a rate-limited servo
+    assert 0 < out["limit_share"]["spool"] < 1
+    assert any("spool limit" in note for note in out["notes"])
+    # The saturated surface moves at the spool's rate GQ·XSM/AJ, which the metrics show.
+    p = EHSA.default()
+    rate = out["metrics_full"]["peak_rate"]
+    assert rate == pytest.approx(p.GQ * p.XSM / p.AJ, rel=0.01)
+    assert out["metrics_full"]["peak_rate_use"] == pytest.approx(1.0, rel=0.01)
+
+
+def test_compare_validity_checks_are_the_lag_and_stiffness_ratios(capsys):
+    p = EHSA.default().replace(Kaer=2e7)
+    out = _json(capsys, ["compare", "ehsa", "--set", "Kaer=2e7", "--set", "TSV=2ms",
+                         "--command", "step:0.1mm", "--t-end", "0.01", "--json"])
+    crossover = p.GAP * p.GM / p.KSF * p.GP * p.AJ / (p.CJ + p.GP / p.GQ * p.AJ**2)
+    assert out["checks"]["lag_x_crossover"] == pytest.approx(2e-3 * crossover, rel=1e-12)
+    assert out["checks"]["Kass_over_Krel"] == pytest.approx(2e7 / 5e7, rel=1e-12)
+    assert any("TSV" in note for note in out["notes"])
+    assert any("Kass/Krel" in note for note in out["notes"])
+    # Metrics that do not apply are null: strict JSON, no NaN.
+    assert out["metrics_full"]["ramp_lag"] is None
 
 
 def test_paper_writes_figures_csvs_and_summary(tmp_path, capsys):

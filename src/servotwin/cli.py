@@ -1,13 +1,12 @@
 """The `servotwin` command line. Bad input: one line on stderr, exit status 2."""
 
 import argparse
-import json
 import sys
 import warnings
 
 from . import __version__
 from .errors import ParameterError, ServotwinError, UnitError
-from .files import check_output
+from .files import check_output, json_text
 from .units import to_si
 
 EXIT_BAD_INPUT = 2
@@ -158,12 +157,13 @@ def cmd_equivalent(args):
 
     eq = equivalent(load_params(args))
     if args.json:
-        print(json.dumps(eq.to_dict(), indent=2))
+        print(json_text(eq.to_dict()))
         return
     m = eq.msd
     print(f"M    = {m.M:.6g} kg\nKass = {m.Kass:.6g} N/m\nKrel = {m.Krel:.6g} N/m\n"
           f"Crel = {m.Crel:.6g} N*s/m\nCass = {m.Cass:.6g} N*s/m\n"
           f"zeta = {eq.zeta:.4g}\nwn   = {eq.wn:.6g} rad/s")
+    _print_checks(eq.checks)
     for note in eq.notes:
         print(f"note: {note}")
 
@@ -181,13 +181,24 @@ def cmd_compare(args):
         cmp.plot(args.plot)
     s = cmp.summary()
     if args.json:
-        print(json.dumps(s, indent=2))
+        print(json_text(s))
         return
     print(f"final XJ {s['final_full']:.6g} m (full), {s['final_equivalent']:.6g} m "
           f"(equivalent); max rel diff {s['max_rel_diff']:.3%}, NRMSE {s['nrmse']:.3%}; "
           f"limits reached: {', '.join(s['limits_reached']) or 'none'}")
+    _print_checks(s["checks"])
     for note in s["notes"]:
         print(f"note: {note}")
+
+
+CHECK_UNITS = {"lag": "s", "hydraulic_wn": "rad/s", "transmission_wn": "rad/s"}
+
+
+def _print_checks(checks):
+    """The equivalence's validity checks, one per line (see equivalence.py)."""
+    for name, value in checks.items():
+        unit = CHECK_UNITS.get(name, "")
+        print(f"check: {name} = {value:.4g}{' ' + unit if unit else ''}")
 
 
 def cmd_params(args):

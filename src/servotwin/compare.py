@@ -6,6 +6,7 @@ import numpy as np
 
 from . import signals
 from .equivalence import equivalent
+from .metrics import response_metrics
 from .simulate import DEFAULT_DT, DEFAULT_T_END, simulate
 
 
@@ -20,6 +21,7 @@ class Comparison:
     full: object
     equivalent: object
     eq: object
+    command: object = None
 
     @property
     def difference(self):
@@ -39,15 +41,26 @@ class Comparison:
         return float(np.sqrt(np.mean(self.difference**2))) / self.scale
 
     def summary(self):
-        """The agreement in numbers: coefficients, zeta, wn, finals, errors, limits."""
-        out = {k: v for k, v in self.eq.to_dict().items() if k in ("M", "Kass", "Krel",
-                                                                    "Crel", "Cass")}
+        """The agreement in numbers: coefficients, zeta, wn, finals, errors, and the
+        validity report (limits reached with the share of steps at each, the checks of
+        the equivalence, notes in words)."""
+        out = self.eq.msd.as_dict()
         out.update(zeta=self.eq.zeta, wn=self.eq.wn,
                    final_full=float(self.full.position[-1]),
                    final_equivalent=float(self.equivalent.position[-1]),
                    max_rel_diff=self.max_rel_diff, nrmse=self.nrmse,
-                   limits_reached=self.full.limits_reached, notes=list(self.eq.notes))
+                   limits_reached=self.full.limits_reached,
+                   limit_share=dict(self.full.limits), checks=dict(self.eq.checks),
+                   notes=[*self.eq.notes, *self.limit_notes()],
+                   metrics_full=response_metrics(self.full, self.command),
+                   metrics_equivalent=response_metrics(self.equivalent, self.command))
         return out
+
+    def limit_notes(self):
+        """One sentence per limit the full run reached: the equivalent knows none."""
+        return [f"the {name} limit held for {share:.1%} of the steps: the equivalent, "
+                "which has no limits, does not follow the full model there"
+                for name, share in self.full.limits.items() if share > 0]
 
     def to_pandas(self):
         frame = self.full.to_pandas()
@@ -68,4 +81,4 @@ def compare(params, command=None, load=None, t_end=DEFAULT_T_END, dt=DEFAULT_DT,
     eq = equivalent(params)
     full = simulate(params, command, load, t_end, dt, every)
     msd = simulate(eq.msd, command, load, t_end, dt, every)
-    return Comparison(full, msd, eq)
+    return Comparison(full, msd, eq, command)

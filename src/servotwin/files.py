@@ -2,6 +2,7 @@
 target, then renamed over it."""
 
 import contextlib
+import math
 import os
 import tempfile
 
@@ -58,6 +59,23 @@ def write_table(frame, path):
 
 
 def write_text(text, path):
-    with atomic_path(path) as tmp:
-        with open(tmp, "w") as fh:
-            fh.write(text)
+    with atomic_path(path) as tmp, open(tmp, "w") as fh:
+        fh.write(text)
+
+
+def json_text(obj):
+    """`obj` as strict JSON text: NaN and infinities (a metric that does not apply, a
+    limit that is off) become null, which every JSON reader accepts."""
+    import json
+
+    return json.dumps(_finite(obj), indent=2, allow_nan=False)
+
+
+def _finite(obj):
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    if isinstance(obj, dict):
+        return {k: _finite(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_finite(v) for v in obj]
+    return obj

@@ -4,7 +4,7 @@ Writes, for each model and case, a figure and a CSV of both runs, then summary.m
 summary.json (the agreement table).
 """
 
-import json
+import math
 import os
 import tomllib
 from dataclasses import dataclass
@@ -12,7 +12,7 @@ from importlib import resources
 
 from .compare import compare
 from .errors import OutputFileError
-from .files import write_table, write_text
+from .files import json_text, write_table, write_text
 from .params import EHSA, EMA
 
 MODELS = {"ehsa": EHSA, "ema": EMA}
@@ -63,7 +63,7 @@ def run(out, fmt="png", models=tuple(MODELS), progress=None):
                                         f"{case.figures})")
         write_table(cmp.to_pandas(), f"{stem}.csv")
         rows.append({"model": model, "case": case.name, **cmp.summary()})
-    write_text(json.dumps({"cases": rows}, indent=2) + "\n", os.path.join(out, "summary.json"))
+    write_text(json_text({"cases": rows}) + "\n", os.path.join(out, "summary.json"))
     write_text(table(rows), os.path.join(out, "summary.md"))
     return rows
 
@@ -79,4 +79,38 @@ def table(rows):
             f"{r['Kass']:.4g} | {r['zeta']:.3f} | {r['wn']:.1f} | {r['final_full'] * 1e3:.5f} | "
             f"{r['final_equivalent'] * 1e3:.5f} | {r['max_rel_diff']:.3%} | {r['nrmse']:.3%} | "
             f"{', '.join(r['limits_reached']) or 'none'} |")
+    return "\n".join(lines) + "\n\n" + metrics_table(rows)
+
+
+# (column head, metric key, scale to the shown unit); "full / equivalent" in each cell.
+METRIC_COLUMNS = (("rise time [ms]", "rise_time", 1e3),
+                  ("settling 2 % [ms]", "settling_time_2", 1e3),
+                  ("overshoot [%]", "overshoot", 1e2),
+                  ("ramp lag [ms]", "ramp_lag_time", 1e3),
+                  ("peak rate [mm/s]", "peak_rate", 1e3))
+
+
+def metrics_table(rows):
+    """The response metrics of both models, full / equivalent, and the full model's
+    peak use of its limits, in Markdown ('-' where a metric does not apply)."""
+    head = "| model | case | " + " | ".join(c[0] for c in METRIC_COLUMNS) + " | peak limit use |"
+    lines = [head, "|" + "---|" * (len(METRIC_COLUMNS) + 3)]
+    for r in rows:
+        full, eq = r["metrics_full"], r["metrics_equivalent"]
+        cells = [f"{_num(full[k], s)} / {_num(eq[k], s)}" for _, k, s in METRIC_COLUMNS]
+        lines.append(f"| {r['model']} | {r['case']} | " + " | ".join(cells)
+                     + f" | {_limit_use(full)} |")
     return "\n".join(lines) + "\n"
+
+
+def _num(value, scale):
+    return "-" if value is None or not math.isfinite(value) else f"{value * scale:.4g}"
+
+
+def _limit_use(metrics):
+    """The signal nearest its limit, as 'XS 89 %'."""
+    uses = {k[:-4]: v for k, v in metrics.items() if k.endswith("_use") and k != "peak_rate_use"}
+    if not uses:
+        return "-"
+    name = max(uses, key=uses.get)
+    return f"{name} {uses[name]:.0%}"

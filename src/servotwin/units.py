@@ -5,6 +5,7 @@ Inner loops never see pint; they get SI floats from here.
 
 import math
 import re
+from decimal import Decimal
 from functools import lru_cache
 
 from .errors import UnitError
@@ -95,7 +96,32 @@ def to_si(name, value, unit):
     problem = mismatch(q, unit)
     if problem:
         raise UnitError(f"{name}: {value!r} {problem}; give a value in {unit or 'no unit'}")
-    return float(q.to(unit or registry().dimensionless).magnitude)
+    return in_unit(text, q, unit)
+
+
+def in_unit(text, q, unit):
+    """The magnitude of the quantity `q`, read from `text`, in `unit` ('' = none)."""
+    target = unit or registry().dimensionless
+    factor = float(registry().Quantity(1.0, q.units).to(target).magnitude)
+    return _scaled(text, float(q.magnitude), factor)
+
+
+_LEADING_NUMBER = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?")
+
+
+def _scaled(text, magnitude, factor):
+    """magnitude·factor, correctly rounded when the factor is a power of ten.
+
+    pint multiplies by the float 1e-3, so "0.9 mm" would become 0.0009000000000000001 m.
+    When the text starts with the magnitude as a decimal literal, shifting that literal's
+    decimal point gives the float nearest the value, the one "9e-4" would give.
+    """
+    literal = _LEADING_NUMBER.match(text)
+    if factor > 0 and literal and float(literal.group()) == magnitude:
+        k = round(math.log10(factor))
+        if math.isclose(factor, 10.0**k, rel_tol=1e-12):
+            return float(Decimal(literal.group()).scaleb(k))
+    return magnitude * factor
 
 
 def from_si(value, unit, display):
