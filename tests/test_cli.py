@@ -116,3 +116,16 @@ def test_paper_writes_figures_csvs_and_summary(tmp_path, capsys):
         assert {"t", "XJ", "x_eq"} <= set(frame.columns)
     assert rows[("ehsa", "stiff")]["max_rel_diff"] <= 0.05
     assert "| ehsa | step |" in (out / "summary.md").read_text()
+
+
+def test_top_level_names_load_on_first_use():
+    import subprocess
+    import sys
+
+    code = ("import sys, servotwin as st; assert 'xarray' not in sys.modules; "
+            "assert callable(st.simulate_batch) and callable(st.linearise); "
+            "assert st.Monitor.__name__ == 'Monitor'; print(sorted(st.LAZY) == "
+            "sorted(n for n in st.LAZY if hasattr(st, n)))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True)
+    assert out.stdout.strip() == "True"
