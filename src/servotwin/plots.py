@@ -12,8 +12,12 @@ SHOWN = {"m": (1e3, "mm"), "m/s": (1e3, "mm/s"), "A": (1e3, "mA"), "Pa": (1e-6, 
          "N": (1e-3, "kN"), "V": (1.0, "V"), "rad/s": (1.0, "rad/s")}
 
 
-def _shown(unit):
-    return SHOWN.get(unit, (1.0, unit))
+# A motor current is tens of amperes, a servovalve current tens of milliamperes.
+SHOWN_CHANNEL = {"I": (1.0, "A")}
+
+
+def _shown(unit, name=None):
+    return SHOWN_CHANNEL.get(name) or SHOWN.get(unit, (1.0, unit))
 
 
 def plot_result(result, path=None, channels=None):
@@ -25,7 +29,7 @@ def plot_result(result, path=None, channels=None):
     fig, axes = plt.subplots(len(by_unit), 1, sharex=True, squeeze=False,
                              figsize=(7, 1.9 * len(by_unit) + 0.8))
     for ax, (unit, group) in zip(axes[:, 0], by_unit.items()):
-        factor, label = _shown(unit)
+        factor, label = _shown(unit, group[0])
         for name in group:
             ax.plot(result.t * 1e3, result.channels[name] * factor, label=name)
         ax.set_ylabel(label)
@@ -51,7 +55,7 @@ def plot_comparison(cmp, path=None, title=None):
     ax.legend(loc="best", fontsize=8)
     ax.set_title(f"max|XJ - x| / max|x| = {cmp.max_rel_diff:.2%}", fontsize=9)
     for ax, name in zip(axes[1:], panels):
-        factor, label = _shown(full.units[name])
+        factor, label = _shown(full.units[name], name)
         ax.plot(t, full.channels[name] * factor, lw=1.2, label=name)
         if name == "DXJ":
             ax.plot(t, eq.channels["v"] * factor, "--", lw=1, label="v (MSD)")
