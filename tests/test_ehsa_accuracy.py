@@ -19,7 +19,7 @@ def test_default_dt_matches_adaptive_reference(name):
     case = CASES[name]
     p = case.params("ehsa")
     r = st.simulate(p, case.command, case.load, case.t_end)
-    t, xj, _ = reference.solve(p, case.command, case.load, r.t[::10], case.t_end, rtol=1e-10)
+    _, xj, _ = reference.solve(p, case.command, case.load, r.t[::10], case.t_end, rtol=1e-10)
     assert _peak_error(r["XJ"][::10], xj) <= 1e-4
 
 
@@ -36,7 +36,7 @@ def test_options_match_adaptive_reference(name):
     p = st.EHSA.default().replace(**VARIANTS[name])
     command = st.step(2e-3) if "limits" in name else st.step(9e-4)
     r = st.simulate(p, command, t_end=0.03)
-    t, xj, _ = reference.solve(p, command, None, r.t[::10], 0.03, rtol=1e-10)
+    _, xj, _ = reference.solve(p, command, None, r.t[::10], 0.03, rtol=1e-10)
     assert _peak_error(r["XJ"][::10], xj) <= 1e-3
 
 

@@ -31,7 +31,7 @@ def test_step_case():
     full = st.simulate(CASES["step"].params("ehsa"), CASES["step"].command)
     # The spool aims at (GM/KSF)·GAP·ComC = 4.5e-4 m at t = 0; its lag TSV lets the
     # surface move first, so it peaks a little below that, well inside XSM = 5e-4 m.
-    assert 0.99 * 4.5e-4 < np.max(full["XS"]) <= 4.5e-4 < 5e-4
+    assert 0.99 * 4.5e-4 < np.max(full["XS"]) <= 4.5e-4 < full.params.XSM
 
 
 def test_load_case():

@@ -3,15 +3,22 @@ and the equivalent two-input mass-spring-damper of the paper."""
 
 __version__ = "0.1.0"
 
-from .compare import Comparison, compare  # noqa: E402
-from .equivalence import Equivalent, equivalent  # noqa: E402
-from .errors import (InputFileError, OutputFileError, ParameterError,  # noqa: E402
-                     ServotwinError, SignalError, StepSizeError, UnitError)
-from .params import EHSA, EMA, MSD  # noqa: E402
-from .results import Result  # noqa: E402
-from .signals import chirp, ramp, sine, step, table  # noqa: E402
-from .simulate import simulate  # noqa: E402
-from .stepsize import StepSizeWarning  # noqa: E402
+from .compare import Comparison, compare
+from .equivalence import Equivalent, equivalent
+from .errors import (
+    InputFileError,
+    OutputFileError,
+    ParameterError,
+    ServotwinError,
+    SignalError,
+    StepSizeError,
+    UnitError,
+)
+from .params import EHSA, EMA, MSD
+from .results import Result
+from .signals import chirp, ramp, sine, step, table
+from .simulate import simulate
+from .stepsize import StepSizeWarning
 
 # Heavier tools (xarray, python-control, dask) load on first use, so that `import
 # servotwin` and a single simulation start fast.
@@ -31,7 +38,37 @@ def __getattr__(name):
     return module if LAZY[name] is None else getattr(module, _ALIASES.get(name, name))
 
 
-__all__ = ["EHSA", "EMA", "MSD", "Comparison", "Equivalent", "InputFileError", "OutputFileError",
-           "ParameterError", "Result", "ServotwinError", "SignalError", "StepSizeError",
-           "StepSizeWarning", "UnitError", "chirp", "compare", "equivalent", "ramp", "simulate",
-           "sine", "step", "table", *LAZY]
+__all__ = [
+    "EHSA",
+    "EMA",
+    "MSD",
+    "Comparison",
+    "Equivalent",
+    "InputFileError",
+    "Monitor",
+    "OutputFileError",
+    "ParameterError",
+    "Result",
+    "ServotwinError",
+    "SignalError",
+    "StepSizeError",
+    "StepSizeWarning",
+    "UnitError",
+    "analyse_frequency",
+    "chirp",
+    "compare",
+    "equivalent",
+    "faults",
+    "fit_msd",
+    "fit_physical",
+    "linearise",
+    "ramp",
+    "response_metrics",
+    "simulate",
+    "simulate_batch",
+    "sine",
+    "step",
+    "sweep",
+    "table",
+    "validity_map",
+]

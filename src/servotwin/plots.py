@@ -3,9 +3,9 @@
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.pyplot as plt
 
-from .files import atomic_path  # noqa: E402
+from .files import atomic_path
 
 # How each SI unit is shown: (factor, label)
 SHOWN = {"m": (1e3, "mm"), "m/s": (1e3, "mm/s"), "A": (1e3, "mA"), "Pa": (1e-6, "MPa"),
