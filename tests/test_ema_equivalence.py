@@ -96,3 +96,19 @@ def test_transmission_and_backlash_are_reported():
     assert any("transmission natural frequency" in note for note in eq.notes)
     assert any(note.startswith("backlash BL = 0.0001 m") for note in eq.notes)
     assert "transmission_wn" not in st.equivalent(P).checks
+
+
+@pytest.mark.parametrize("limit, changes, threshold", [
+    # From rest the demand is largest at t = 0, U = GAP·ComC (the error only falls on an
+    # overdamped loop): the voltage limit is reached by steps above VSAT/GAP.
+    ("voltage", {"ISAT": math.inf}, P.VSAT / P.GAP),
+    # With L = 0 the current at t = 0 is U/R into the stalled motor: the current limit is
+    # reached by steps above ISAT·R/GAP.
+    ("current", {"L": 0.0, "VSAT": math.inf}, P.ISAT * P.R / P.GAP),
+])
+def test_report_names_a_limit_exactly_when_a_step_reaches_it(limit, changes, threshold):
+    p = P.replace(**changes)
+    below = st.compare(p, st.step(0.99 * threshold), t_end=0.01).summary()
+    above = st.compare(p, st.step(1.01 * threshold), t_end=0.01).summary()
+    assert below["limits_reached"] == []
+    assert above["limits_reached"] == [limit]

@@ -33,10 +33,12 @@ def test_voltage_limit_caps_the_no_load_rate():
 
 
 @settings(max_examples=8, deadline=None)
-@given(KE=hs.floats(0.05, 0.2), R=hs.floats(0.3, 1.0), FR=hs.floats(500.0, 4000.0))
-def test_back_emf_damping_is_GM_KE_over_R_TG2(KE, R, FR):
+@given(ke=hs.floats(0.5, 2.0), R=hs.floats(0.3, 1.0), FR=hs.floats(500.0, 4000.0))
+def test_back_emf_damping_is_GM_KE_over_R_TG2(ke, R, FR):
     # At constant voltage a load FR slows the lossless motor by FR/Cemf: the back-EMF acts
-    # on the surface as a viscous damper Cemf = GM·KE/(R·TG²).
+    # on the surface as a viscous damper Cemf = GM·KE/(R·TG²). KE is drawn about the
+    # default (ke times it) so that the run settles within its 0.1 s.
+    KE = ke * P.KE
     p = P.replace(KE=KE, R=R, L=P.L * R / P.R, CJ=0.0, CM=0.0)
     drop = _steady_rate(p) - _steady_rate(p, load=st.step(FR))
     assert FR / drop == pytest.approx(p.GM * KE / (R * p.TG**2), rel=1e-7)

@@ -191,7 +191,8 @@ def cmd_compare(args):
         print(f"note: {note}")
 
 
-CHECK_UNITS = {"lag": "s", "hydraulic_wn": "rad/s", "transmission_wn": "rad/s"}
+CHECK_UNITS = {"lag": "s", "hydraulic_wn": "rad/s", "transmission_wn": "rad/s",
+               "linear_step": "m", "rate_limit": "m/s"}
 
 
 def _print_checks(checks):

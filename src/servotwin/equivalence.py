@@ -20,7 +20,11 @@ from dataclasses import dataclass, field
 
 from .params import EHSA, EMA, MSD
 
-LAG_LIMIT = 0.1  # valve lag x crossover above which the equivalence is doubtful
+# Valve or electrical lag x crossover above which the equivalent, which has no lag, may
+# miss a step response by more than 1 %. Measured on the default servos (step and load
+# cases): the step error is 0.4-0.9 times lag x crossover (EHSA 0.77: 0.6 % at the default
+# TSV = 50 us, 1.2 % at 100 us), so the note starts where the worst of them reaches 1 %.
+LAG_LIMIT = 0.0125
 STIFFNESS_LIMIT = 0.1  # Kass/Krel above which the servo leaves a marked residual error
 
 
@@ -108,14 +112,38 @@ def ema_to_msd(p):
 RULES = {EHSA: ehsa_to_msd, EMA: ema_to_msd}
 
 
+def linear_step(p):
+    """The largest command step [m] that the controller passes without reaching a limit
+    (GAD = 0): EHSA the amplifier's CorM or the spool's XSM; EMA the drive's VSAT or,
+    into the stalled motor with L = 0, the current ISAT. A step beyond it saturates the
+    servo at its start, where the equivalent keeps growing linearly."""
+    if p.GAP == 0:
+        return math.inf
+    if isinstance(p, EHSA):
+        return min(p.CorM, p.XSM * p.KSF / p.GM) / p.GAP
+    return min(p.VSAT, p.ISAT * (p.R + p.KI)) / p.GAP
+
+
+def rate_limit(p):
+    """The unloaded surface's largest rate [m/s]: EHSA the spool at XSM passing GQ·XSM
+    of flow into AJ; EMA the drive at VSAT against the back-EMF and viscous losses,
+    GM·VSAT/(R·TG) / (CJ + CM/TG² + GM·KE/(R·TG²)) (VSAT·TG/KE when lossless)."""
+    if isinstance(p, EHSA):
+        return p.GQ * p.XSM / p.AJ
+    emf = p.GM * p.KE / (p.R * p.TG**2)
+    return p.GM * p.VSAT / (p.R * p.TG) / (p.CJ + p.CM / p.TG**2 + emf)
+
+
 def _with_checks(msd, p, lag, lag_name):
     wc = crossover(msd)
     ratio = msd.Kass / msd.Krel if msd.Krel > 0 else math.inf
-    checks = {"lag": lag, "lag_x_crossover": lag * wc, "Kass_over_Krel": ratio}
+    checks = {"lag": lag, "lag_x_crossover": lag * wc, "Kass_over_Krel": ratio,
+              "linear_step": linear_step(p), "rate_limit": rate_limit(p)}
     notes = []
     if lag * wc > LAG_LIMIT:
         notes.append(f"{lag_name} = {lag:.3g} s is not small against 1/crossover = "
-                     f"{1 / wc:.3g} s: the equivalent misses the lag")
+                     f"{1 / wc:.3g} s: the equivalent, which has no lag, may miss a step "
+                     "response by more than 1 %")
     if ratio > STIFFNESS_LIMIT:
         notes.append(f"Kass/Krel = {ratio:.3g}: the servo leaves a residual error of "
                      f"{ratio / (1 + ratio):.1%} of the command (paper §1 asks Kass << Krel)")
@@ -133,7 +161,8 @@ def _with_checks(msd, p, lag, lag_name):
                          f"of the crossover {wc:.4g} rad/s: its compliance matters")
     if getattr(p, "BL", 0.0) > 0:
         notes.append(f"backlash BL = {p.BL:g} m: inside the play the surface is not driven; "
-                     "expect lost motion up to BL")
+                     "expect lost motion up to BL, and hunting across the play when "
+                     "friction and damping are small")
     if getattr(p, "FSJ", 0.0) > 0 or getattr(p, "FDJ", 0.0) > 0:
         notes.append(f"friction FSJ = {p.FSJ:g} N: expect a dead band up to "
                      f"FSJ/Krel = {p.FSJ / msd.Krel:.3g} m")

@@ -61,3 +61,19 @@ def end_stop(x, v, limit):
     if x < -limit:
         return -limit, max(v, 0.0)
     return x, v
+
+
+@njit(cache=True, inline="always")
+def breakaway(active, FSJ):
+    """Borello's four-case algorithm for a surface at rest: it sticks unless the active
+    force overcomes static friction FSJ, and then it breaks away in the force's
+    direction. Returns (stuck, the direction dynamic friction opposes)."""
+    stuck = abs(active) <= FSJ
+    return stuck, 0.0 if stuck else sign(active)
+
+
+@njit(cache=True, inline="always")
+def halt(v, direction):
+    """The four-case algorithm after a step that moved in `direction`: a rate `v` that
+    changed sign within the step means the surface stopped."""
+    return 0.0 if direction != 0.0 and v * direction < 0.0 else v

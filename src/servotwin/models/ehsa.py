@@ -25,7 +25,8 @@ import numpy as np
 from numba import njit
 
 from ..params.ehsa import EHSA
-from .components import clip, gate, karnopp, sign
+from .components import clip, end_stop, gate, halt, karnopp, sign
+from .rk4 import rk4
 
 CHANNELS = (("ComC", "m", "position command"), ("Err", "m", "position error ComC - XJ"),
             ("Cor", "A", "servovalve current"), ("XS", "m", "spool position"),
@@ -169,51 +170,25 @@ def run(P, x0, h, u_right, u_mid, u_left, stride, out, counts):
 
 
 @njit(cache=True, inline="always")
-def step(XS, VS, PJ, XJ, DXJ, u_right, u_mid, u_left, k, h, K, borello):
-    """Step k: one Runge-Kutta 4 step of `h` from the states, the inputs taken at its
-    start, middle and end. Returns the new states, the rates at the start (what a
-    record of sample k shows) and whether the surface stuck."""
-    a0, a1, a2 = u_right[k, 0], u_right[k, 1], u_right[k, 2]
-    b0, b1, b2 = u_mid[k, 0], u_mid[k, 1], u_mid[k, 2]
-    c0, c1, c2 = u_left[k + 1, 0], u_left[k + 1, 1], u_left[k + 1, 2]
-    stuck = False
-    fdir = sign(DXJ)
-    if borello and DXJ == 0.0:
-        # Four-case algorithm: at rest the surface sticks unless the active force
-        # overcomes static friction; then it breaks away in the force's direction.
-        probe = _rates(XS, VS, PJ, XJ, DXJ, a0, a1, a2, K, True, 0.0)
-        stuck = abs(probe[10]) <= K[K_FSJ]
-        fdir = 0.0 if stuck else sign(probe[10])
-    r1 = _rates(XS, VS, PJ, XJ, DXJ, a0, a1, a2, K, stuck, fdir)
-    g = 0.5 * h
-    r2 = _rates(XS + g * r1[0], VS + g * r1[1], PJ + g * r1[2], XJ + g * r1[3],
-                DXJ + g * r1[4], b0, b1, b2, K, stuck, fdir)
-    r3 = _rates(XS + g * r2[0], VS + g * r2[1], PJ + g * r2[2], XJ + g * r2[3],
-                DXJ + g * r2[4], b0, b1, b2, K, stuck, fdir)
-    r4 = _rates(XS + h * r3[0], VS + h * r3[1], PJ + h * r3[2], XJ + h * r3[3],
-                DXJ + h * r3[4], c0, c1, c2, K, stuck, fdir)
-    w = h / 6.0
-    XS += w * (r1[0] + 2.0 * r2[0] + 2.0 * r3[0] + r4[0])
-    VS += w * (r1[1] + 2.0 * r2[1] + 2.0 * r3[1] + r4[1])
-    PJ += w * (r1[2] + 2.0 * r2[2] + 2.0 * r3[2] + r4[2])
-    XJ += w * (r1[3] + 2.0 * r2[3] + 2.0 * r3[3] + r4[3])
-    DXJ += w * (r1[4] + 2.0 * r2[4] + 2.0 * r3[4] + r4[4])
-    XS, VS = _stop(XS, VS, K[K_XSM])
-    PJ = clip(PJ, K[K_PSR])
-    XJ, DXJ = _stop(XJ, DXJ, K[K_XJM])
-    if borello and fdir != 0.0 and DXJ * fdir < 0.0:
-        DXJ = 0.0  # the rate changed sign within the step: the surface stopped
-    return XS, VS, PJ, XJ, DXJ, r1, stuck
+def _rates_at(x, u, K, stuck, fdir):
+    """`_rates` of the state and input tuples, as `rk4` calls it."""
+    return _rates(x[0], x[1], x[2], x[3], x[4], u[0], u[1], u[2], K, stuck, fdir)
 
 
 @njit(cache=True, inline="always")
-def _stop(x, v, limit):
-    """An ideal stop: a state past its limit is put back on it, its rate into it is lost."""
-    if x > limit:
-        return limit, min(v, 0.0)
-    if x < -limit:
-        return -limit, max(v, 0.0)
-    return x, v
+def step(XS, VS, PJ, XJ, DXJ, u_right, u_mid, u_left, k, h, K, borello):
+    """Step k: one Runge-Kutta 4 step of `h` from the states, the inputs taken at its
+    start, middle and end, then the stops. Returns the new states, the rates at the
+    start (what a record of sample k shows) and whether the surface stuck."""
+    x, r1, stuck, fdir = rk4(_rates_at, (XS, VS, PJ, XJ, DXJ), u_right, u_mid, u_left, k, h,
+                             K, borello, K[K_FSJ])
+    XS, VS, PJ, XJ, DXJ = x
+    XS, VS = end_stop(XS, VS, K[K_XSM])
+    PJ = clip(PJ, K[K_PSR])
+    XJ, DXJ = end_stop(XJ, DXJ, K[K_XJM])
+    if borello:
+        DXJ = halt(DXJ, fdir)
+    return XS, VS, PJ, XJ, DXJ, r1, stuck
 
 
 def initial_state(p, XJ=0.0):

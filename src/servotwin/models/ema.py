@@ -44,7 +44,8 @@ import numpy as np
 from numba import njit
 
 from ..params.ema import EMA
-from .components import backlash, clip, end_stop, gate, karnopp, sign
+from .components import backlash, clip, end_stop, gate, halt, karnopp, sign
+from .rk4 import rk4
 
 CHANNELS = (("ComC", "m", "position command"), ("Err", "m", "position error ComC - XJ"),
             ("U", "V", "drive voltage"), ("I", "A", "motor current"),
@@ -183,12 +184,14 @@ def run(P, x0, h, u_right, u_mid, u_left, stride, out, counts):
     I, XM, VM, XJ, DXJ = x0[0], x0[1], x0[2], x0[3], x0[4]
     borello = P[FRICTION] != KARNOPP and (P[FSJ] > 0.0 or P[FDJ] > 0.0)
     n = u_mid.shape[0]
+    row = 0
     for k in range(n):
         I1, XM1, VM1, XJ1, DXJ1, r1, stuck = step(I, XM, VM, XJ, DXJ, u_right,
                                                   u_mid, u_left, k, h, P, C, borello)
-        if k % stride == 0:
-            _record(out, k // stride, C, u_right[k, 0], XM, VM, XJ, DXJ, r1[6], r1[8],
+        if k == row * stride:  # no division per step
+            _record(out, row, C, u_right[k, 0], XM, VM, XJ, DXJ, r1[6], r1[8],
                     u_right[k, 2])
+            row += 1
         _count(counts, P, r1, XM, XJ, DXJ, stuck)
         I, XM, VM, XJ, DXJ = I1, XM1, VM1, XJ1, DXJ1
     # The final state goes back into x0 so that a run can continue in segments.
@@ -200,39 +203,23 @@ def run(P, x0, h, u_right, u_mid, u_left, stride, out, counts):
 
 
 @njit(cache=True, inline="always")
+def _rates_at(x, u, PC, stuck, fdir):
+    """`_rates` of the state and input tuples, `PC` = (P, C), as `rk4` calls it."""
+    return _rates(x[0], x[1], x[2], x[3], x[4], u[0], u[1], u[2], PC[0], PC[1], stuck, fdir)
+
+
+@njit(cache=True, inline="always")
 def step(I, XM, VM, XJ, DXJ, u_right, u_mid, u_left, k, h, P, C, borello):
     """Step k: one Runge-Kutta 4 step of `h` from the states, the inputs taken at its
-    start, middle and end. Returns the new states, the rates at the start (what a
-    record of sample k shows) and whether the surface stuck."""
-    a0, a1, a2 = u_right[k, 0], u_right[k, 1], u_right[k, 2]
-    b0, b1, b2 = u_mid[k, 0], u_mid[k, 1], u_mid[k, 2]
-    c0, c1, c2 = u_left[k + 1, 0], u_left[k + 1, 1], u_left[k + 1, 2]
-    stuck = False
-    fdir = sign(DXJ)
-    if borello and DXJ == 0.0:
-        # Four-case algorithm: at rest the surface sticks unless the active force
-        # overcomes static friction; then it breaks away in the force's direction.
-        probe = _rates(I, XM, VM, XJ, DXJ, a0, a1, a2, P, C, True, 0.0)
-        stuck = abs(probe[9]) <= P[FSJ]
-        fdir = 0.0 if stuck else sign(probe[9])
-    r1 = _rates(I, XM, VM, XJ, DXJ, a0, a1, a2, P, C, stuck, fdir)
-    g = 0.5 * h
-    r2 = _rates(I + g * r1[0], XM + g * r1[1], VM + g * r1[2], XJ + g * r1[3],
-                DXJ + g * r1[4], b0, b1, b2, P, C, stuck, fdir)
-    r3 = _rates(I + g * r2[0], XM + g * r2[1], VM + g * r2[2], XJ + g * r2[3],
-                DXJ + g * r2[4], b0, b1, b2, P, C, stuck, fdir)
-    r4 = _rates(I + h * r3[0], XM + h * r3[1], VM + h * r3[2], XJ + h * r3[3],
-                DXJ + h * r3[4], c0, c1, c2, P, C, stuck, fdir)
-    w = h / 6.0
-    I += w * (r1[0] + 2.0 * r2[0] + 2.0 * r3[0] + r4[0])
-    XM += w * (r1[1] + 2.0 * r2[1] + 2.0 * r3[1] + r4[1])
-    VM += w * (r1[2] + 2.0 * r2[2] + 2.0 * r3[2] + r4[2])
-    XJ += w * (r1[3] + 2.0 * r2[3] + 2.0 * r3[3] + r4[3])
-    DXJ += w * (r1[4] + 2.0 * r2[4] + 2.0 * r3[4] + r4[4])
+    start, middle and end, then the limits and stops. Returns the new states, the rates
+    at the start (what a record of sample k shows) and whether the surface stuck."""
+    x, r1, stuck, fdir = rk4(_rates_at, (I, XM, VM, XJ, DXJ), u_right, u_mid, u_left, k, h,
+                             (P, C), borello, P[FSJ])
+    I, XM, VM, XJ, DXJ = x
     I = clip(I, P[ISAT])
     XJ, DXJ = end_stop(XJ, DXJ, P[XJM])
-    if borello and fdir != 0.0 and DXJ * fdir < 0.0:
-        DXJ = 0.0  # the rate changed sign within the step: the surface stopped
+    if borello:
+        DXJ = halt(DXJ, fdir)
     if P[KT] == math.inf:
         XM, VM = XJ, DXJ  # rigid: the rotor is where the surface is
     return I, XM, VM, XJ, DXJ, r1, stuck

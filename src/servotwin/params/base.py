@@ -55,6 +55,33 @@ def option(default, doc, choices):
     return param(default, "", doc, display="", choices=choices)
 
 
+# Stick-slip friction at the surface, the same four parameters on every full model.
+def static_friction():
+    return param(0.0, "N", "static (break-away) friction force at the surface")
+
+
+def dynamic_friction():
+    return param(0.0, "N", "dynamic (Coulomb) friction force, <= FSJ")
+
+
+def friction_law():
+    return option("borello", "stick-slip law: 'borello' (four-case algorithm) or "
+                             "'karnopp' (velocity band DV)", ("borello", "karnopp"))
+
+
+def stick_band():
+    return param(1e-5, "m/s", "Karnopp stick velocity band", display="mm/s", lo_open=True)
+
+
+def check_friction(p):
+    """Dynamic friction FDJ may not exceed static friction FSJ."""
+    if p.FDJ > p.FSJ:
+        raise ParameterError(
+            f"FDJ = {p.FDJ:g} N is larger than FSJ = {p.FSJ:g} N; "
+            "dynamic friction must not exceed static friction"
+        )
+
+
 @dataclass(frozen=True)
 class ParamSet:
     """Base of the EHSA, EMA and MSD parameter sets."""

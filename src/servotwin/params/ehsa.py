@@ -8,8 +8,16 @@ XJM) is no limit, zero friction (FSJ = FDJ = 0) is none, TSV = 0 is an instant v
 import math
 from dataclasses import dataclass, replace
 
-from ..errors import ParameterError
-from .base import ParamSet, option, param
+from .base import (
+    ParamSet,
+    check_friction,
+    dynamic_friction,
+    friction_law,
+    option,
+    param,
+    static_friction,
+    stick_band,
+)
 
 INF = math.inf
 
@@ -58,18 +66,13 @@ class EHSA(ParamSet):
     Kaer: float = param(0.0, "N/m", "aerodynamic stiffness on the surface")
     XJM: float = param(0.05, "m", "mechanical end stop: |XJ| <= XJM (inf: none)", display="mm",
                        lo_open=True, allow_inf=True)
-    FSJ: float = param(0.0, "N", "static (break-away) friction force")
-    FDJ: float = param(0.0, "N", "dynamic (Coulomb) friction force, <= FSJ")
-    friction: str = option("borello", "stick-slip law: 'borello' (four-case algorithm) or "
-                                      "'karnopp' (velocity band DV)", ("borello", "karnopp"))
-    DV: float = param(1e-5, "m/s", "Karnopp stick velocity band", display="mm/s", lo_open=True)
+    FSJ: float = static_friction()
+    FDJ: float = dynamic_friction()
+    friction: str = friction_law()
+    DV: float = stick_band()
 
     def _check_relations(self):
-        if self.FDJ > self.FSJ:
-            raise ParameterError(
-                f"FDJ = {self.FDJ:g} N is larger than FSJ = {self.FSJ:g} N; "
-                "dynamic friction must not exceed static friction"
-            )
+        check_friction(self)
 
     def ideal(self):
         """The linear limit of the model: instant valve, no limits, no friction,

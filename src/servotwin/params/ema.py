@@ -2,26 +2,44 @@
 
 A voltage-driven DC-equivalent motor (resistance R, inductance L, back-EMF KE, torque
 constant GM) turns a gear and screw of ratio TG [m/rad] that moves the surface MJ.
-Defaults (DESIGN §3) are a 270 V drive and a small servo motor whose equivalent has the
-default EHSA's M = 200 kg, Krel = 5e7 N/m and Cass = 320050 N·s/m:
+Defaults are a 270 V drive and a servo motor whose equivalent has the default EHSA's
+M = 200 kg, Krel = 5e7 N/m and Cass = 320050 N·s/m:
 
-    M    = MJ + JM/TG²                = 40 + 1e-5/6.25e-8           = 200 kg
-    Krel = GAP·GM/(R·TG)              = 6.25e4·0.1/(0.5·2.5e-4)    = 5e7 N/m
+    M    = MJ + JM/TG²                = 40 + 1.6e-4/1e-6            = 200 kg
+    Krel = GAP·GM/(R·TG)              = 6.25e4·0.4/(0.5·1e-3)      = 5e7 N/m
     Cass = CJ + CM/TG² + GM·KE/(R·TG²) = 30 + 20 + 320000          = 320050 N·s/m
 
-TG = 2.5e-4 m/rad is 1.571 mm of travel per motor turn (a 4.712 mm lead screw behind a
-3:1 gear). The largest demand of the paper's four cases is the 56.25 V that the step
+TG = 1e-3 m/rad is 6.283 mm of travel per motor turn (a 12.57 mm lead screw behind a
+2:1 gear). DESIGN §3's example (GM = KE = 0.1, TG = 2.5e-4 m/rad, JM = 1e-5 kg·m²) has
+the same equivalent but a motor that no catalogue pairs: 25.8 krpm at no load and
+15 N·m on a 0.1 kg·cm² rotor. This set scales GM, KE and TG by 4 and JM, CM by 16, which
+leaves every term above, and so the surface's motion, unchanged: 6446 rpm at no load,
+60 N·m peak on a 1.6 kg·cm² rotor. The largest demand of the paper's four cases is the 56.25 V that the step
 case asks at t = 0 (GAP·ComC), well under VSAT = 270 V; into the stalled motor it would
-drive U/R = 112.5 A, under ISAT = 150 A, and L delays it further. Nonlinearities are present but off by default: an infinite
-limit (VSAT, ISAT, XJM) is no limit, KT = inf is a rigid transmission (BL = 0, no
-backlash), zero friction (FSJ = FDJ = 0) is none, L = 0 is an instant current.
+drive U/R = 112.5 A, under ISAT = 150 A, and L delays it further (96 A at most). At the
+limits the drive pushes GM·ISAT/TG = 60 kN and runs the unloaded surface at about
+VSAT·TG/KE = 0.675 m/s (no-load speed VSAT/KE = 675 rad/s). One value is at the edge
+of real motors: the electrical time constant L/R = 50 µs, which equals the EHSA's TSV
+so that the two servos compare alike (DESIGN §3).
+
+Nonlinearities are present but off by default: an infinite limit (VSAT, ISAT, XJM) is
+no limit, KT = inf is a rigid transmission (BL = 0, no backlash), zero friction
+(FSJ = FDJ = 0) is none, L = 0 is an instant current.
 """
 
 import math
 from dataclasses import dataclass, replace
 
 from ..errors import ParameterError
-from .base import ParamSet, option, param
+from .base import (
+    ParamSet,
+    check_friction,
+    dynamic_friction,
+    friction_law,
+    param,
+    static_friction,
+    stick_band,
+)
 
 INF = math.inf
 
@@ -41,15 +59,15 @@ class EMA(ParamSet):
     # motor
     R: float = param(0.5, "ohm", "winding resistance", lo_open=True)
     L: float = param(2.5e-5, "H", "winding inductance (0: instant current)", display="uH")
-    KE: float = param(0.1, "V*s/rad", "back-EMF constant")
-    GM: float = param(0.1, "N*m/A", "torque constant", lo_open=True)
+    KE: float = param(0.4, "V*s/rad", "back-EMF constant")
+    GM: float = param(0.4, "N*m/A", "torque constant", lo_open=True)
     ISAT: float = param(150.0, "A", "motor current limit (inf: none)", lo_open=True,
                         allow_inf=True)
-    JM: float = param(1e-5, "kg*m^2", "rotor inertia (with the gear and screw)",
+    JM: float = param(1.6e-4, "kg*m^2", "rotor inertia (with the gear and screw)",
                       display="kg*cm^2")
-    CM: float = param(1.25e-6, "N*m*s/rad", "rotor viscous loss coefficient")
+    CM: float = param(2e-5, "N*m*s/rad", "rotor viscous loss coefficient")
     # transmission (gear and screw)
-    TG: float = param(2.5e-4, "m/rad", "transmission ratio: screw lead / (2π · gear ratio)",
+    TG: float = param(1e-3, "m/rad", "transmission ratio: screw lead / (2π · gear ratio)",
                       display="mm/rad", lo_open=True)
     KT: float = param(INF, "N/m", "transmission stiffness at the output (inf: rigid)",
                       lo_open=True, allow_inf=True)
@@ -62,18 +80,13 @@ class EMA(ParamSet):
     Kaer: float = param(0.0, "N/m", "aerodynamic stiffness on the surface")
     XJM: float = param(0.05, "m", "mechanical end stop: |XJ| <= XJM (inf: none)", display="mm",
                        lo_open=True, allow_inf=True)
-    FSJ: float = param(0.0, "N", "static (break-away) friction force at the surface")
-    FDJ: float = param(0.0, "N", "dynamic (Coulomb) friction force, <= FSJ")
-    friction: str = option("borello", "stick-slip law: 'borello' (four-case algorithm) or "
-                                      "'karnopp' (velocity band DV)", ("borello", "karnopp"))
-    DV: float = param(1e-5, "m/s", "Karnopp stick velocity band", display="mm/s", lo_open=True)
+    FSJ: float = static_friction()
+    FDJ: float = dynamic_friction()
+    friction: str = friction_law()
+    DV: float = stick_band()
 
     def _check_relations(self):
-        if self.FDJ > self.FSJ:
-            raise ParameterError(
-                f"FDJ = {self.FDJ:g} N is larger than FSJ = {self.FSJ:g} N; "
-                "dynamic friction must not exceed static friction"
-            )
+        check_friction(self)
         if self.BL > 0 and math.isinf(self.KT):
             raise ParameterError(f"BL = {self.BL:g} m needs a finite transmission stiffness; "
                                  "set KT (N/m) or use BL = 0")

@@ -18,29 +18,17 @@ than rates; a solve that reaches an end stop is refused.
 """
 
 import numpy as np
-from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
-from .. import signals
 from ..errors import ParameterError
-
-
-def _clip(x, limit):
-    return min(max(x, -limit), limit)
-
-
-def _held(x, rate, limit):
-    """A saturating integrator's rate: none while pushing into its stop."""
-    return 0.0 if (x >= limit and rate > 0) or (x <= -limit and rate < 0) else rate
+from .driver import check_friction_law, clip, friction, held, integrate, scenario
 
 
 class EMARates:
     """dy/dt of the EMA for parameter set `p`, command and load signals."""
 
     def __init__(self, p, command, load):
-        if (p.FSJ > 0 or p.FDJ > 0) and p.friction != "karnopp":
-            raise ParameterError(f"friction = {p.friction!r}: the reference solves "
-                                 "'karnopp' friction only")
+        check_friction_law(p)
         self.p, self.command, self.load = p, command, load
         self.rigid = not np.isfinite(p.KT)
 
@@ -54,16 +42,16 @@ class EMARates:
         """(I, dI/dt): the winding's current for the controller demand `uc` [V]."""
         p = self.p
         if p.L > 0:
-            i = _clip(I, p.ISAT)
-            u = _clip(uc + p.KI * (uc / p.R - i), p.VSAT)
-            return i, _held(i, (u - p.R * i - p.KE * wM) / p.L, p.ISAT)
+            i = clip(I, p.ISAT)
+            u = clip(uc + p.KI * (uc / p.R - i), p.VSAT)
+            return i, held(i, (u - p.R * i - p.KE * wM) / p.L, p.ISAT)
 
         def residual(i):
-            return _clip(uc + p.KI * (uc / p.R - i), p.VSAT) - p.R * i - p.KE * wM
+            return clip(uc + p.KI * (uc / p.R - i), p.VSAT) - p.R * i - p.KE * wM
 
         vsat = p.VSAT if np.isfinite(p.VSAT) else 0.0
         bound = (abs(uc) * (1 + p.KI / p.R) + abs(p.KE * wM) + vsat) / p.R + 1.0
-        return _clip(brentq(residual, -bound, bound, xtol=1e-13, rtol=1e-15), p.ISAT), 0.0
+        return clip(brentq(residual, -bound, bound, xtol=1e-13, rtol=1e-15), p.ISAT), 0.0
 
     def contact(self, delta, rate):
         """Transmission force [N] for the rotor leading the surface by `delta` [m]."""
@@ -75,12 +63,6 @@ class EMARates:
             return 0.0
         force = p.KT * (delta - np.sign(delta) * half) + p.CT * rate
         return max(force, 0.0) if delta > 0 else min(force, 0.0)
-
-    def friction(self, active, DXJ):
-        p = self.p
-        if p.FSJ == 0 and p.FDJ == 0:
-            return 0.0
-        return _clip(active, p.FSJ) if abs(DXJ) < p.DV else np.sign(DXJ) * p.FDJ
 
     def __call__(self, t, y):
         p = self.p
@@ -94,28 +76,22 @@ class EMARates:
         torque = p.GM * i - p.CM * wM
         if self.rigid:
             active = torque / p.TG - p.CJ * DXJ - p.Kaer * XJ - fr  # at the surface [N]
-            dwM = p.TG * (active - self.friction(active, DXJ)) / (p.JM + p.MJ * p.TG**2)
+            dwM = p.TG * (active - friction(p, active, DXJ)) / (p.JM + p.MJ * p.TG**2)
             return [dI, wM, dwM]
         ft = self.contact(p.TG * y[1] - XJ, p.TG * wM - DXJ)
         active = ft - p.CJ * DXJ - p.Kaer * XJ - fr
         return [dI, wM, (torque - p.TG * ft) / p.JM, DXJ,
-                (active - self.friction(active, DXJ)) / p.MJ]
+                (active - friction(p, active, DXJ)) / p.MJ]
 
 
 def solve(p, command=None, load=None, t_eval=None, t_end=0.05, rtol=1e-10, method="DOP853"):
     """XJ and DXJ on `t_eval` from a tight adaptive solve; returns (t, XJ, DXJ)."""
-    command = signals.parse(command if command is not None else signals.Zero(), "command")
-    load = signals.parse(load if load is not None else signals.Zero(), "load")
-    t_eval = np.linspace(0.0, t_end, 501) if t_eval is None else np.asarray(t_eval)
+    command, load, t_eval = scenario(command, load, t_eval, t_end)
     rates = EMARates(p, command, load)
     # Absolute tolerances: I [A], thetaM [rad], wM [rad/s], XJ [m], DXJ [m/s].
     atol = np.array([1e-9, 1e-12, 1e-9, 1e-15, 1e-13])[:3 if rates.rigid else 5]
-    sol = solve_ivp(rates, (0.0, float(t_eval[-1])), np.zeros(len(atol)), method=method,
-                    rtol=rtol, atol=atol, t_eval=t_eval)
-    if not sol.success:
-        raise RuntimeError(f"reference solve failed: {sol.message}")
-    XJ, DXJ = rates.surface(sol.y)
+    XJ, DXJ = rates.surface(integrate(rates, np.zeros(len(atol)), t_eval, rtol, atol, method))
     if np.max(np.abs(XJ)) >= p.XJM:
         raise ParameterError(f"XJM = {p.XJM:g} m: the run reaches an end stop, which the "
                              "reference does not model")
-    return sol.t, XJ, DXJ
+    return t_eval, XJ, DXJ

@@ -1,0 +1,72 @@
+"""What the EHSA and EMA reference solves share: the plain-Python saturations and
+Karnopp friction, the inputs, and the solve_ivp driver that restarts on ideal stops."""
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from .. import signals
+from ..errors import ParameterError
+
+
+def clip(x, limit):
+    return min(max(x, -limit), limit)
+
+
+def held(x, rate, limit):
+    """A saturating integrator's rate: none while pushing into its stop."""
+    return 0.0 if (x >= limit and rate > 0) or (x <= -limit and rate < 0) else rate
+
+
+def check_friction_law(p):
+    """The references state friction as rates: Karnopp's law, not the four-case one."""
+    if (p.FSJ > 0 or p.FDJ > 0) and p.friction != "karnopp":
+        raise ParameterError(f"friction = {p.friction!r}: the reference solves "
+                             "'karnopp' friction only")
+
+
+def friction(p, active, DXJ):
+    """Karnopp friction force [N] on the surface for the active force `active`."""
+    if p.FSJ == 0 and p.FDJ == 0:
+        return 0.0
+    return clip(active, p.FSJ) if abs(DXJ) < p.DV else np.sign(DXJ) * p.FDJ
+
+
+def scenario(command, load, t_eval, t_end):
+    """(command, load, t_eval): the signals parsed (None: zero), 501 samples by default."""
+    command = signals.parse(command if command is not None else signals.Zero(), "command")
+    load = signals.parse(load if load is not None else signals.Zero(), "load")
+    t_eval = np.linspace(0.0, t_end, 501) if t_eval is None else np.asarray(t_eval)
+    return command, load, t_eval
+
+
+def integrate(rates, y0, t_eval, rtol, atol, method, stops=()):
+    """The states on `t_eval` [one row per state] from solve_ivp, from rest at t = 0.
+
+    `stops` are ideal stops (state index, limit, index of its rate): a solve that hits
+    one ends there and restarts on the stop with the rate into it lost, as the kernels'
+    ideal stops do.
+    """
+    events = [_event(index, limit) for index, limit, _ in stops]
+    y, t0, t1 = np.array(y0, dtype=float), 0.0, float(t_eval[-1])
+    out = np.zeros((len(y), len(t_eval)))
+    while True:
+        sol = solve_ivp(rates, (t0, t1), y, method=method, rtol=rtol, atol=atol,
+                        events=events or None, dense_output=True)
+        if not sol.success:
+            raise RuntimeError(f"reference solve failed: {sol.message}")
+        inside = (t_eval >= t0) & (t_eval <= sol.t[-1])
+        out[:, inside] = sol.sol(t_eval[inside])
+        if sol.status != 1:
+            return out
+        hit = next(k for k, times in enumerate(sol.t_events) if len(times))
+        index, limit, rate = stops[hit]
+        y, t0 = sol.y_events[hit][0].copy(), float(sol.t_events[hit][0])
+        y[index], y[rate] = limit, 0.0
+
+
+def _event(index, limit):
+    def hit(t, y):
+        return y[index] - limit
+    hit.terminal = True
+    hit.direction = 1.0 if limit > 0 else -1.0
+    return hit
