@@ -10,7 +10,6 @@ from hypothesis import strategies as hs
 
 import servotwin as st
 from servotwin import design, freqresp
-from servotwin.cli import main as cli_main
 from servotwin.cli import main
 from servotwin.params import EMA
 
@@ -76,10 +75,33 @@ def test_bandwidth_and_overshoot_targets_are_met_on_the_msd(model):
     assert curve.bandwidth_3db == pytest.approx(2000.0, rel=0.01)
 
 
-def test_designed_msd_overshoots_as_its_zeta_says():
-    d = design.design(st.EHSA.default(), wn=1500.0, zeta=0.7, step=1e-5)
-    assert d.msd_metrics["overshoot"] == pytest.approx(math.exp(-math.pi * 0.7 / math.sqrt(0.51)),
-                                                       rel=0.01)
+@pytest.mark.parametrize("model", [st.EHSA, EMA])
+@pytest.mark.parametrize("wn, zeta", [(1500.0, 0.7), (3000.0, 0.4)])
+def test_designed_msd_step_gives_back_wn_and_zeta(model, wn, zeta):
+    """The designed equivalent's simulated step overshoots by exp(-pi·zeta/sqrt(1 -
+    zeta²)) and peaks at pi/(wn·sqrt(1 - zeta²)): read back, both meet the targets."""
+    d = design.design(model.default(), wn=wn, zeta=zeta, step=1e-5)
+    overshoot = d.msd_metrics["overshoot"]
+    assert overshoot == pytest.approx(math.exp(-math.pi * zeta / math.sqrt(1 - zeta**2)),
+                                      rel=0.01)
+    log = math.log(overshoot)
+    zeta_back = -log / math.sqrt(math.pi**2 + log**2)
+    run = d.comparison.equivalent
+    t_peak = run.t[np.argmax(run.position)]
+    assert zeta_back == pytest.approx(zeta, rel=0.01)
+    assert math.pi / (t_peak * math.sqrt(1 - zeta_back**2)) == pytest.approx(wn, rel=0.01)
+
+
+def test_check_says_when_the_valve_lag_spoils_the_design():
+    """No limit on a 0.01 mm step, yet the 50 us valve lag at a 1071 rad/s crossover
+    puts the full model 2.5 % off the design; a 1 us valve keeps it within 1 %."""
+    p = st.EHSA.default()
+    slow = design.design(p, wn=1500.0, zeta=0.7, step=1e-5)
+    assert slow.follows and slow.comparison.max_rel_diff > 0.01
+    assert any("no limit reached" in note and "5e-05 s" in note for note in slow.notes)
+    fast = design.design(p.replace(TSV=1e-6), wn=1500.0, zeta=0.7, step=1e-5)
+    assert fast.comparison.max_rel_diff < 0.01
+    assert not any("no limit reached" in note for note in fast.notes)
 
 
 @pytest.mark.parametrize("model", [st.EHSA, EMA])
@@ -141,7 +163,7 @@ def test_cli_json_gains_pass_back_with_set(capsys):
     argv = ["equivalent", "ehsa", "--json"]
     for item in out["set"]:
         argv += ["--set", item]
-    assert cli_main(argv) == 0
+    assert main(argv) == 0
     eq = json.loads(capsys.readouterr().out)
     assert eq["wn"] == pytest.approx(1500.0, rel=1e-9)
     assert eq["zeta"] == pytest.approx(0.7, rel=1e-9)

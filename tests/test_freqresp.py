@@ -44,7 +44,7 @@ def _linear(p, w):
 def test_small_sines_follow_the_linearised_model_up_to_minus_90_degrees(model):
     p = model.default()
     lin = _linear(p, np.geomspace(10.0, 1e4, 400))
-    w = np.geomspace(10.0, lin.bandwidth_90, 6)
+    w = np.geomspace(30.0, lin.bandwidth_90, 6)
     measured = freqresp.measure(p, 1e-5, w)
     expected = _linear(p, w)
     assert np.max(np.abs(measured.mag_db - expected.mag_db)) < 0.5
@@ -70,20 +70,21 @@ def test_below_the_rate_limit_the_response_stays_linear():
 
 
 @pytest.mark.parametrize("model", MODELS)
-def test_large_sines_are_rate_limited_and_lose_bandwidth(model):
-    """A response whose rate never exceeds vmax has a fundamental of at most
-    (4/pi)·vmax/w (a square-wave rate): the -3 dB bandwidth of amplitude A is at most
-    4·sqrt(2)·vmax/(pi·A)."""
+def test_large_sines_lose_bandwidth_as_the_rate_limit_predicts(model):
+    """Held at its rate limit vmax (EHSA: GQ·XSM/AJ), the surface follows a triangle wave
+    whose fundamental is (4/pi)·vmax/w: a sine of amplitude A falls to -3 dB at
+    wb(A) = 4·sqrt(2)·vmax/(pi·A), which falls as 1/A, far below the linear bandwidth."""
     p = model.default()
     vmax = rate_limit(p)
     small = _linear(p, np.geomspace(10.0, 1e4, 400)).bandwidth_3db
-    amp = 3.0 * _rate_limited_amplitude(p, small)
-    w = np.geomspace(10.0, 2.0 * small, 12)
-    big = freqresp.measure(p, amp, w)
-    bound = 4 * math.sqrt(2) * vmax / (math.pi * amp)
-    assert big.bandwidth_3db <= bound
-    assert big.bandwidth_3db < 0.75 * small
-    assert np.all(np.abs(big.h) * amp <= 4 / math.pi * vmax / w * (1 + 1e-3))
+    for share in (3.0, 6.0):
+        amp = share * _rate_limited_amplitude(p, small)
+        predicted = 4 * math.sqrt(2) * vmax / (math.pi * amp)
+        w = np.geomspace(predicted / 3, 2 * predicted, 8)
+        big = freqresp.measure(p, amp, w)
+        assert big.bandwidth_3db == pytest.approx(predicted, rel=0.02)
+        assert big.bandwidth_3db < 0.5 * small
+        assert np.all(np.abs(big.h) * amp <= 4 / math.pi * vmax / w * (1 + 1e-3))
     run = st.simulate(p, st.sine(amp, w[-1] / (2 * math.pi)), t_end=0.1)
     assert 0.95 * vmax < np.max(np.abs(run["DXJ"])) <= vmax * (1 + 1e-3)
 

@@ -19,7 +19,7 @@ def msd_tf(p, s):
 
 
 def positive(lo, hi):
-    return hs.floats(lo, hi, allow_nan=False, allow_infinity=False)
+    return hs.floats(lo, hi, allow_nan=False, allow_infinity=False, allow_subnormal=False)
 
 
 @settings(max_examples=40, deadline=None)

@@ -23,10 +23,10 @@ from .stepsize import StepSizeWarning
 # Heavier tools (xarray, python-control, dask) load on first use, so that `import
 # servotwin` and a single simulation start fast.
 LAZY = {"simulate_batch": "batch", "linearise": "linear", "analyse_frequency": "freqresp",
-        "validity_map": "validity", "response_metrics": "metrics",
+        "validity_map": "validity", "metrics_of": "metrics",
         "Monitor": "monitor", "fit_msd": "identify", "fit_physical": "identify",
         "faults": None, "sweep": None}
-_ALIASES = {"analyse_frequency": "analyse"}
+_ALIASES = {"analyse_frequency": "analyse", "metrics_of": "of_result"}
 
 
 def __getattr__(name):
@@ -62,8 +62,8 @@ __all__ = [
     "fit_msd",
     "fit_physical",
     "linearise",
+    "metrics_of",
     "ramp",
-    "response_metrics",
     "simulate",
     "simulate_batch",
     "sine",

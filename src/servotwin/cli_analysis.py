@@ -3,12 +3,11 @@
 `add_parsers(subparsers)` adds them to the main `servotwin` parser.
 """
 
-import json
 import math
 
 from .cli import PLOT_FORMATS, _add_params, load_params
 from .errors import ParameterError
-from .files import check_output
+from .files import check_output, json_text
 from .units import to_si
 
 
@@ -51,10 +50,10 @@ def add_parsers(subs):
 
     va = subs.add_parser("validity", help="where the equivalent MSD may be trusted: a map")
     _add_params(va)
-    va.add_argument("--x", metavar="NAME:LO:HI[:N]", help="x axis (default: amplitude)")
+    va.add_argument("--x", metavar="NAME:LO:HI[:N]",
+                    help="x axis: amplitude, slope, load or a parameter (default: amplitude)")
     va.add_argument("--y", metavar="NAME:LO:HI[:N]", help="y axis (default: TSV, or L)")
     va.add_argument("--n", type=int, default=40, help="points per default axis (default 40)")
-    va.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
     va.add_argument("--out", default="servotwin-validity", metavar="DIR",
                     help="folder for validity.png, validity.csv, boundary.txt")
     va.set_defaults(func=cmd_validity)
@@ -87,7 +86,7 @@ def cmd_freqresp(args):
         fr.plot(args.out)
     rows = fr.table()
     if args.json:
-        print(json.dumps(_finite(rows), indent=2))
+        print(json_text(rows))
         return
     for r in rows:
         print(f"{r['curve']:<28} -3 dB {_hz(r['bandwidth_3db'])}   -90 deg "
@@ -106,9 +105,7 @@ def cmd_validity(args):
     p = load_params(args)
     x = validity.parse_axis(p, args.x, args.n) if args.x else None
     y = validity.parse_axis(p, args.y, args.n) if args.y else None
-    if args.workers is not None and args.workers < 1:
-        raise ParameterError(f"--workers {args.workers} is not allowed; use 1 or more")
-    m = validity.validity_map(p, x, y, workers=args.workers, n=args.n)
+    m = validity.validity_map(p, x, y, n=args.n)
     print(validity.write(m, args.out), end="")
     print(f"wrote validity.png, validity.csv and boundary.txt to {args.out}")
 
@@ -120,11 +117,11 @@ def cmd_design(args):
                _rad_s("--bandwidth", args.bandwidth), _fraction("--overshoot", args.overshoot),
                args.damping, args.step)
     if args.json:
-        print(json.dumps(_finite(d.to_dict()), indent=2))
+        print(json_text(d.to_dict()))
         return
-    g = d.gains
-    print(f"GAP = {g['GAP']:.6g} (SI)\nGAD = {g['GAD']:.6g} (SI)\nGAS = {g['GAS']:.6g} (SI)\n"
-          f"equivalent: wn = {d.equivalent.wn:.6g} rad/s, zeta = {d.equivalent.zeta:.4g}\n"
+    for name, value in d.gains.items():
+        print(f"{name} = {value:.6g} {d.params.spec(name).unit}")
+    print(f"equivalent: wn = {d.equivalent.wn:.6g} rad/s, zeta = {d.equivalent.zeta:.4g}\n"
           f"check on a {d.step * 1e3:g} mm step: overshoot {d.msd_metrics['overshoot']:.2%} "
           f"(MSD), {d.full_metrics['overshoot']:.2%} (full); max rel diff "
           f"{d.comparison.max_rel_diff:.2%}; limits reached: "
@@ -132,15 +129,3 @@ def cmd_design(args):
           f"pass back with: {' '.join('--set ' + s for s in d.to_dict()['set'])}")
     for note in d.notes:
         print(f"note: {note}")
-
-
-def _finite(obj):
-    """JSON has no NaN or inf: they become null."""
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    if isinstance(obj, dict):
-        return {k: _finite(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_finite(v) for v in obj]
-    return obj
-

@@ -6,7 +6,7 @@ import numpy as np
 
 from . import signals
 from .equivalence import equivalent
-from .metrics import response_metrics
+from .metrics import of_result
 from .simulate import DEFAULT_DT, DEFAULT_T_END, simulate
 
 
@@ -52,8 +52,8 @@ class Comparison:
                    limits_reached=self.full.limits_reached,
                    limit_share=dict(self.full.limits), checks=dict(self.eq.checks),
                    notes=[*self.eq.notes, *self.limit_notes()],
-                   metrics_full=response_metrics(self.full, self.command),
-                   metrics_equivalent=response_metrics(self.equivalent, self.command))
+                   metrics_full=of_result(self.full, command=self.command),
+                   metrics_equivalent=of_result(self.equivalent, command=self.command))
         return out
 
     def limit_notes(self):

@@ -31,11 +31,12 @@ from .compare import compare
 from .equivalence import equivalent
 from .errors import ParameterError
 from .linear import accurate_dt
-from .metrics import rate_limit, response_metrics
+from .metrics import of_result, rate_limit
 from .simulate import DEFAULT_T_END, FULL_MODELS
 
 DAMPING = ("GAS", "GAD")
 CHECK_STEP = 9e-4  # [m] the paper's step case
+FOLLOW = 0.01  # max_rel_diff beyond which the full model is said not to follow [-]
 SETTLE = 12.0  # check runs last this many slowest time constants (at least the paper's 0.05 s)
 
 
@@ -153,8 +154,8 @@ def design(p, wn=None, zeta=None, bandwidth=None, overshoot=None, damping="GAS",
     eq = equivalent(q)
     cmd = signals.Step(_amount(step))
     cmp = compare(q, cmd, t_end=_check_time(eq), dt=accurate_dt(q))
-    full, msd = response_metrics(cmp.full), response_metrics(cmp.equivalent)
-    notes = list(eq.notes) + _limit_notes(q, cmp, msd, cmd.amp)
+    full, msd = of_result(cmp.full, "step"), of_result(cmp.equivalent, "step")
+    notes = list(eq.notes) + _check_notes(q, cmp, msd, cmd.amp)
     return Design(q, g, wn, zeta, cmd.amp, eq, cmp, msd, full, notes)
 
 
@@ -171,11 +172,18 @@ def _check_time(eq):
     return max(DEFAULT_T_END, SETTLE / float(np.min(np.abs(poles.real))))
 
 
-def _limit_notes(q, cmp, msd, step):
+def _check_notes(q, cmp, msd, step):
+    """What the check run says about the design: the limits the full model reaches, its
+    departure from the design without any, and a rate the design asks beyond the limit."""
     notes = [f"on a {abs(step) * 1e3:g} mm step the full model reaches its {name} limit "
              f"({share:.1%} of the steps): it cannot follow the design there "
              f"(max_rel_diff {cmp.max_rel_diff:.2%})"
              for name, share in cmp.full.limits.items() if share > 0]
+    if not notes and cmp.max_rel_diff > FOLLOW:
+        notes.append(f"on a {abs(step) * 1e3:g} mm step the full model departs from the design "
+                     f"by {cmp.max_rel_diff:.2%} (max_rel_diff) with no limit reached: the "
+                     f"{cmp.eq.checks['lag']:.3g} s valve or electrical lag, which the "
+                     "equivalent leaves out, matters at this crossover")
     vmax = rate_limit(q)
     need = msd["peak_rate"]
     if math.isfinite(vmax) and need > vmax:

@@ -125,9 +125,11 @@ def linear_step(p):
 
 
 def rate_limit(p):
-    """The unloaded surface's largest rate [m/s]: EHSA the spool at XSM passing GQ·XSM
+    """The unloaded surface's largest rate [m/s] (inf for the MSD): EHSA the spool at XSM passing GQ·XSM
     of flow into AJ; EMA the drive at VSAT against the back-EMF and viscous losses,
     GM·VSAT/(R·TG) / (CJ + CM/TG² + GM·KE/(R·TG²)) (VSAT·TG/KE when lossless)."""
+    if isinstance(p, MSD):
+        return math.inf
     if isinstance(p, EHSA):
         return p.GQ * p.XSM / p.AJ
     emf = p.GM * p.KE / (p.R * p.TG**2)

@@ -30,6 +30,10 @@ from .simulate import simulate
 # model's rate limit at its -3 dB bandwidth: well inside, at and beyond the limit.
 DEFAULT_SHARES = (0.01, 1.0, 3.0)
 SETTLE = 10.0  # transient time in slowest time constants of the linearised model
+# ... and at least this many periods: once rate-limited, the surface's offset from the
+# sine decays only while it is off its limit, much slower than the linear modes (at 6x
+# the rate-limited amplitude, 1 period left the fundamental 0.5 % high, 6 periods 0.01 %)
+SETTLE_PERIODS = 6
 PERIODS = 3  # whole periods the fundamental is fitted over
 POINTS = 200  # frequencies of a linear curve
 MEASURED_POINTS = 16  # frequencies of a measured curve
@@ -133,7 +137,7 @@ def settle_time(p):
 def measure_point(p, amplitude, w, settle, dt, periods=PERIODS):
     """The fundamental response (complex, [m/m]) of the nonlinear model to A·sin(wt)."""
     period = 2.0 * math.pi / w
-    t_end = (math.ceil(settle / period) + periods) * period
+    t_end = (max(math.ceil(settle / period), SETTLE_PERIODS) + periods) * period
     r = simulate(p, signals.Sine(amplitude, w / (2.0 * math.pi)), t_end=t_end, dt=dt)
     fit = r.t >= t_end - periods * period - 0.5 * dt
     t, x = r.t[fit], r.position[fit]

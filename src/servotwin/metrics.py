@@ -1,24 +1,27 @@
 """Response metrics of any Result, as a plain dict of floats (NaN where one does not
-apply). Units:
+apply). The entry point is `of_result(result, kind=None, command=None)`. Keys and units:
 
-    final              [m]    position at the end of the run
+    final              [m]    position (XJ, or x) at the end of the run
     steady_state_error [m]    command - position at the end
-    rise_time          [s]    10 % to 90 % of the position's change (steps, loads)
-    settling_time_2    [s]    from the input's start until the position stays within
-    settling_time_5    [s]      2 % / 5 % of its change about its final value
-    overshoot          [-]    peak beyond the final value / change (0.226 = 22.6 %)
-    ramp_lag           [m]    command - position at the end, when the command is a ramp
-    ramp_lag_time      [s]    ramp_lag / the command's slope
-    peak_rate          [m/s]  max |surface rate|
+    rise_time          [s]    10 % to 90 % of the position's change      (kind "step")
+    settling_time_2    [s]    from the input's start until the position  (kind "step")
+    settling_time_5    [s]      stays within 2 % / 5 % of its change about its final value
+    overshoot          [-]    peak beyond the final value / change,      (kind "step")
+                              0.226 = 22.6 %
+    ramp_lag           [m]    command - position at the end              (kind "ramp")
+    ramp_lag_time      [s]    ramp_lag / the command's slope             (kind "ramp")
+    peak_rate          [m/s]  max |surface rate| (DXJ, or v)
     peak_rate_use      [-]    peak_rate / the model's rate limit (EHSA: GQ·XSM/AJ;
-                              EMA: the no-load speed at VSAT, see RATE_LIMITS)
+                              EMA: the no-load speed at VSAT, see equivalence.rate_limit); 0 for the MSD
     peak_<S>, <S>_use  [unit of S], [-]  max |S| and its share of its limit, for the
-                              limited signals the model has (Cor/CorM, XS/XSM, PJ/PSR,
-                              XJ/XJM, U/VSAT, I/ISAT); an infinite limit gives 0.
+                              limited signals the model has: EHSA Cor/CorM, XS/XSM,
+                              PJ/PSR, XJ/XJM; EMA U/VSAT, I/ISAT, XJ/XJM; the MSD none.
+                              An infinite limit gives a use of 0.
 
-The step metrics take the final sample as the settled value: the run must be long
-enough to settle. A command still moving at the end is taken as a ramp: the step metrics
-are NaN and the lag is read at the end.
+`kind` is "step" (a step of the command or of the load: the position's change is
+measured), "ramp" (a command moving at a constant slope at the end) or None, which takes
+"ramp" when the command still moves at the end and "step" otherwise. The step metrics
+take the final sample as the settled value: the run must be long enough to settle.
 Crossing times are interpolated between samples.
 """
 
@@ -26,38 +29,36 @@ import math
 
 import numpy as np
 
+from .equivalence import rate_limit
+from .errors import ParameterError
+
 # Limited signal -> the parameter that limits it (taken when the model has both).
 LIMIT_OF = {"Cor": "CorM", "XS": "XSM", "PJ": "PSR", "XJ": "XJM", "U": "VSAT", "I": "ISAT"}
-# Surface rate at which each model saturates [m/s], from its parameters. EHSA: the spool
-# at XSM passes GQ·XSM of flow. EMA: the drive at VSAT pushes GM·VSAT/(R·TG) against
-# the passive damping CJ + CM/TG² + GM·KE/(R·TG²) (back-EMF and losses), no load.
-RATE_LIMITS = {"ehsa": lambda p: p.GQ * p.XSM / p.AJ,
-               "ema": lambda p: p.GM * p.VSAT / (p.R * p.TG)
-               / (p.CJ + p.CM / p.TG**2 + p.GM * p.KE / (p.R * p.TG**2))}
 STEP_KEYS = ("rise_time", "settling_time_2", "settling_time_5", "overshoot")
+RAMP_KEYS = ("ramp_lag", "ramp_lag_time")
+KINDS = ("step", "ramp")
 
 
-def rate_limit(p):
-    """The model's surface-rate limit [m/s] (inf when it has none or none is known)."""
-    rule = RATE_LIMITS.get(p.MODEL)
-    return rule(p) if rule is not None else math.inf
-
-
-def response_metrics(result, command=None):
-    """Metrics of `result` (see the module's table). `command` (a Signal) gives the
+def of_result(result, kind=None, command=None):
+    """Metrics of `result` (see the module's table). `kind`: "step", "ramp" or None
+    (decided by whether the command moves at the end). `command` (a Signal) gives the
     command's slope exactly; without it the slope is read from the command channel."""
+    if kind not in (None, *KINDS):
+        raise ParameterError(f"metrics kind = {kind!r} is not allowed; use one of "
+                             f"{', '.join(KINDS)} (or None to decide from the command)")
     t, x = result.t, result.position
     cmd = result["ComC" if "ComC" in result.channels else "y"]
     rate = result["DXJ" if "DXJ" in result.channels else "v"]
-    start = _start(result, cmd)
     slope = _slope(t, cmd, command)
+    kind = kind or ("ramp" if slope != 0.0 else "step")
     out = {"final": float(x[-1]), "steady_state_error": float(cmd[-1] - x[-1])}
-    if slope != 0.0:
-        out.update(dict.fromkeys(STEP_KEYS, math.nan), ramp_lag=float(cmd[-1] - x[-1]),
-                   ramp_lag_time=float((cmd[-1] - x[-1]) / slope))
+    out.update(dict.fromkeys(STEP_KEYS + RAMP_KEYS, math.nan))
+    if kind == "ramp":
+        lag = float(cmd[-1] - x[-1])
+        out.update(ramp_lag=lag, ramp_lag_time=lag / slope if slope != 0.0 else math.nan)
     else:
-        out.update(step_metrics(t[start:], x[start:]), ramp_lag=math.nan,
-                   ramp_lag_time=math.nan)
+        start = _start(result, cmd)
+        out.update(step_metrics(t[start:], x[start:]))
     peak = float(np.max(np.abs(rate)))
     out.update(peak_rate=peak, peak_rate_use=_use(peak, rate_limit(result.params)))
     out.update(limit_use(result))

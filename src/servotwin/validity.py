@@ -2,40 +2,53 @@
 stand in for the full model.
 
 Over a grid of two axes, each point runs the full model and its equivalent on the same
-scenario (servotwin.compare) and keeps the equivalence error max_rel_diff =
-max|XJ - x| / max|x| and the share of steps the full model spent at each limit. An axis
-is `amplitude` (the command step [m]), `load` (a step of FR [N]) or any parameter of the
-model (TSV, FSJ, GAP, Kaer, L ...). Without an amplitude axis the command is the paper's
-step case (ComC step 0.9 mm), or none on a load map (the paper's load case). Each point steps at the default dt or finer, as its fastest
-mode asks. Rows of the grid run in a pool of processes, each with one BLAS thread.
+scenario and keeps the equivalence error max_rel_diff = max|XJ - x| / max|x|
+(servotwin.compare), the share of steps the full model spent at each limit and the peak
+use of each limited signal (metrics.limit_use). An axis is `amplitude` (a command step
+[m]), `slope` (a command ramp [m/s]), `load` (a step of FR [N]) or any numeric parameter
+of the model (TSV, FSJ, GAP, Kaer, L ...). Without a scenario axis the command is the
+paper's step case (ComC step 0.9 mm). Each point steps at the default dt or finer, as its
+fastest mode asks (linear.accurate_dt).
+
+The equivalent is linear: its run is the sum of its unit runs (unit step, unit ramp,
+unit load) scaled by the point's inputs, and one unit run serves every point with the
+same equivalent and dt (a whole amplitude row, since TSV or L do not enter eqs. 4-10).
+That leaves the full model's compiled run as the cost of a point (about 2 ms for the
+EHSA, benchmarks/validity_map.py), so the map runs in this one process: a pool of
+workers would take longer to start than the default map takes to run.
 
 The boundary in words is the largest rectangle of the grid, anchored at one of its
-corners, inside which the error stays below the threshold.
+corners, inside which the error stays below the threshold, and the limits the cells
+outside it reach.
 """
 
-import contextlib
-import multiprocessing
+import dataclasses
 import os
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
 
 from . import signals
-from .compare import compare
+from .compare import Comparison
+from .equivalence import equivalent
 from .errors import OutputFileError, ParameterError
 from .linear import accurate_dt
-from .simulate import DEFAULT_T_END, FULL_MODELS
+from .metrics import limit_use
+from .simulate import DEFAULT_T_END, FULL_MODELS, simulate
 from .units import to_si
 
-SCENARIO_AXES = {"amplitude": "m", "load": "N"}
-DEFAULT_COMMAND = 9e-4  # [m] the paper's step case
+SCENARIO_AXES = {"amplitude": "m", "slope": "m/s", "load": "N"}  # and their SI units
+DEFAULT_DRIVE = {"amplitude": 9e-4}  # [m] the paper's step case
+# Each limit of the kernels (Result.limits) and the signals whose peak use shows it
+LIMIT_SIGNALS = {"current": ("Cor", "I"), "spool": ("XS",), "pressure": ("PJ",),
+                 "voltage": ("U",), "end_stop": ("XJ",)}
+FULL_USE = 0.99  # a peak use from which a signal counts as at its limit [-]
 THRESHOLDS = (0.01, 0.05)
 # Default axes per model: (name, low, high) on a log scale.
 DEFAULT_AXES = {"ehsa": (("amplitude", 5e-5, 5e-3), ("TSV", 2e-5, 2e-3)),
                 "ema": (("amplitude", 5e-5, 2e-2), ("L", 5e-6, 1e-3))}
-BLAS_THREADS = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
-SHOWN = {"m": (1e3, "mm"), "s": (1e3, "ms"), "N": (1e-3, "kN"), "H": (1e3, "mH")}
+SHOWN = {"m": (1e3, "mm"), "s": (1e3, "ms"), "N": (1e-3, "kN"), "H": (1e3, "mH"),
+         "m/s": (1e3, "mm/s")}
 
 
 @dataclass(frozen=True, eq=False)
@@ -59,7 +72,7 @@ def axis(p, name, lo, hi, n=40, log=True):
     elif name in p.names() and p.spec(name).choices is None:
         unit = p.spec(name).unit
     else:
-        raise ParameterError(f"axis {name!r} is not allowed; use amplitude, load or a "
+        raise ParameterError(f"axis {name!r} is not allowed; use amplitude, slope, load or a "
                              f"numeric {p.MODEL} parameter")
     lo_si, hi_si = (to_si(f"axis {name}", v, unit) for v in (lo, hi))
     if not (isinstance(n, int) and n >= 2):
@@ -96,57 +109,64 @@ def default_axes(p, n=40):
     return tuple(axis(p, name, lo, hi, n) for name, lo, hi in spec)
 
 
-def scenario(p, x, y, xv, yv):
-    """(params, command, load, dt) of one grid point."""
-    values = {x.name: xv, y.name: yv}
-    q = p.replace(**{k: float(v) for k, v in values.items() if k not in SCENARIO_AXES})
-    if "amplitude" in values:
-        command = signals.Step(values["amplitude"])
-    else:  # a load map is the paper's load case: no command
-        command = signals.Zero() if "load" in values else signals.Step(DEFAULT_COMMAND)
-    load = signals.Step(values["load"]) if "load" in values else signals.Zero()
-    return q, command, load, accurate_dt(q)
+def point(p, x, y, xv, yv):
+    """(params, drive, dt) of one grid point; drive maps each scenario axis to its value."""
+    values = {x.name: float(xv), y.name: float(yv)}
+    q = p.replace(**{k: v for k, v in values.items() if k not in SCENARIO_AXES})
+    drive = {k: v for k, v in values.items() if k in SCENARIO_AXES} or DEFAULT_DRIVE
+    return q, drive, accurate_dt(q)
 
 
-def _row(job):
-    p, x, y, j, t_end = job
-    errors, limits = [], []
+def inputs_of(drive):
+    """(command, load) Signals of a drive: a step of `amplitude` plus a ramp of `slope`
+    as the command, a step of `load` as the load."""
+    parts = [cls(drive[name]) for name, cls in (("amplitude", signals.Step),
+                                                ("slope", signals.Ramp)) if name in drive]
+    command = sum(parts[1:], parts[0]) if parts else signals.Zero()
+    load = signals.Step(drive["load"]) if "load" in drive else signals.Zero()
+    return command, load
+
+
+def equivalent_run(msd, drive, t_end, dt, cache):
+    """The run of the mass-spring-damper `msd` on `drive`: the sum of its unit runs
+    (kept in `cache`) scaled by the drive, exact since it is linear."""
+    parts = []
+    for name, value in drive.items():
+        key = (name, tuple(msd.to_array()), dt)
+        if key not in cache:
+            cache[key] = simulate(msd, *inputs_of({name: 1.0}), t_end=t_end, dt=dt)
+        parts.append((value, cache[key]))
+    channels = {k: sum(value * run.channels[k] for value, run in parts)
+                for k in parts[0][1].channels}
+    return dataclasses.replace(parts[0][1], channels=channels)
+
+
+def _row(p, x, y, yv, t_end, cache):
+    """Errors, limit shares and peak uses along the row y = yv of the grid."""
+    errors, limits, uses = [], [], []
     for xv in x.values:
-        q, command, load, dt = scenario(p, x, y, xv, y.values[j])
-        cmp = compare(q, command, load, t_end=t_end, dt=dt)
-        errors.append(cmp.max_rel_diff)
-        limits.append(cmp.full.limits)
-    return errors, limits
-
-
-@contextlib.contextmanager
-def _single_threaded_blas():
-    """Start the workers with one BLAS thread each: a point's small matrix exponential
-    (the equivalent's exact discretisation) runs many times slower when each process's
-    BLAS threads fight for the same cores. Workers are spawned, so that they read this
-    environment when they load numpy."""
-    saved = {k: os.environ.get(k) for k in BLAS_THREADS}
-    os.environ.update(dict.fromkeys(BLAS_THREADS, "1"))
-    try:
-        yield
-    finally:
-        for k, v in saved.items():
-            if v is None:
-                os.environ.pop(k, None)
-            else:
-                os.environ[k] = v
+        q, drive, dt = point(p, x, y, xv, yv)
+        eq = equivalent(q)
+        full = simulate(q, *inputs_of(drive), t_end=t_end, dt=dt)
+        msd = equivalent_run(eq.msd, drive, t_end, dt, cache)
+        errors.append(Comparison(full=full, equivalent=msd, eq=eq).max_rel_diff)
+        limits.append(full.limits)
+        uses.append({k: v for k, v in limit_use(full).items() if k.endswith("_use")})
+    return errors, limits, uses
 
 
 @dataclass(frozen=True, eq=False)
 class ValidityMap:
     """error[j, i]: max_rel_diff at (x.values[i], y.values[j]); limits[name][j, i]: share
-    of steps the full model spent at that limit."""
+    of steps the full model spent at that limit; uses["<S>_use"][j, i]: peak |S| over its
+    limit (metrics.limit_use)."""
 
     params: object
     x: Axis
     y: Axis
     error: np.ndarray
     limits: dict
+    uses: dict = dataclasses.field(default_factory=dict)
 
     def valid(self, threshold=0.01):
         return self.error < threshold
@@ -162,13 +182,15 @@ class ValidityMap:
                               "max_rel_diff": self.error.ravel()})
         for name, share in self.limits.items():
             frame[f"at_{name}"] = share.ravel()
+        for name, use in self.uses.items():
+            frame[name] = use.ravel()
         return frame
 
     def plot(self, path=None):
         return plot_map(self, path)
 
 
-def validity_map(p, x=None, y=None, t_end=DEFAULT_T_END, workers=None, n=40):
+def validity_map(p, x=None, y=None, t_end=DEFAULT_T_END, n=40):
     """The map of `p` (a full model) over axes x and y (Axis); an axis not given is
     the model's default one (n points) that the other is not."""
     if type(p) not in FULL_MODELS:
@@ -180,18 +202,12 @@ def validity_map(p, x=None, y=None, t_end=DEFAULT_T_END, workers=None, n=40):
         x, y = x or spare.pop(0), y or spare.pop(0)
     if x.name == y.name:
         raise ParameterError(f"validity: both axes are {x.name!r}; choose two different ones")
-    jobs = [(p, x, y, j, t_end) for j in range(len(y.values))]
-    workers = workers or os.cpu_count() or 1
-    if workers == 1:
-        rows = [_row(job) for job in jobs]
-    else:
-        with _single_threaded_blas(), ProcessPoolExecutor(
-                max_workers=workers, mp_context=multiprocessing.get_context("spawn")) as pool:
-            rows = list(pool.map(_row, jobs))
+    cache = {}  # unit runs of the equivalent, shared by all rows
+    rows = [_row(p, x, y, yv, t_end, cache) for yv in y.values]
     error = np.array([r[0] for r in rows])
-    names = rows[0][1][0].keys()
-    limits = {n: np.array([[cell[n] for cell in r[1]] for r in rows]) for n in names}
-    return ValidityMap(p, x, y, error, limits)
+    limits, uses = ({name: np.array([[cell[name] for cell in r[k]] for r in rows])
+                     for name in rows[0][k][0]} for k in (1, 2))
+    return ValidityMap(p, x, y, error, limits, uses)
 
 
 def _rectangle(valid):
@@ -241,13 +257,18 @@ def _side(ax, count, flipped):
 
 
 def _causes(m, valid):
-    """What the invalid cells have in common: the limits they reach, or none."""
+    """What the invalid cells have in common: the limits they reach (a share of steps
+    at it, or a signal's peak use of FULL_USE or more), or none."""
     bad = ~valid
     total = int(bad.sum())
     limited = np.zeros_like(bad)
     reached = []
     for name, share in m.limits.items():
-        hit = bad & (share > 0)
+        at = share > 0
+        for signal in LIMIT_SIGNALS.get(name, ()):
+            if f"{signal}_use" in m.uses:
+                at = at | (m.uses[f"{signal}_use"] >= FULL_USE)
+        hit = bad & at
         limited |= hit
         if hit.any():
             reached.append(f"{name} ({int(hit.sum())} of {total} cells)")
