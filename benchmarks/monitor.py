@@ -4,25 +4,18 @@
 
 Targets (issue 6): under 1 us per update() call from Python, over 1e8 samples/s on
 arrays (replay). Measured against a plain-Python loop of the same recurrence in the
-same run, so that the ratio travels between machines.
+same run, so that the ratio travels between machines. The machine may be shared: each
+figure is the best of several repeats, and the load average is printed with them.
 """
 
 import argparse
-import time
+import os
 
 import numpy as np
+from run import best  # benchmarks/run.py: the least time of several repeats
 
 from servotwin import EHSA
 from servotwin.monitor import Monitor
-
-
-def best_of(fn, repeat):
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return min(times)
 
 
 def python_loop(mon, y, z):
@@ -55,10 +48,12 @@ def main():
 
     # In RAM (n samples) and in cache (chunks of 1e5 samples, as on board a record
     # arrives in blocks): the long replay is bound by memory bandwidth.
-    replay = best_of(lambda: mon.fresh().replay(y, z), 5)
+    replay = best(lambda: mon.fresh().replay(y, z), 5)
+    buffers = (np.empty(n), np.empty(n, dtype=np.uint8))
+    filled = best(lambda: mon.fresh().replay(y, z, out=buffers), 5)
     chunk = 100_000
     yc, zc = y[:chunk].copy(), z[:chunk].copy()
-    cached = best_of(lambda: mon.fresh().replay(yc, zc), 50)
+    cached = best(lambda: mon.fresh().replay(yc, zc), 50)
     calls = 200_000
     ys, zs = y[:calls].tolist(), z[:calls].tolist()
 
@@ -67,11 +62,14 @@ def main():
         for a, b in zip(ys, zs):
             update(a, b, 0.0)
 
-    per_call = best_of(stream, 5) / calls
+    per_call = best(stream, 5) / calls
     peer_n = 200_000
-    peer = best_of(lambda: python_loop(mon, y[:peer_n], z[:peer_n]), 3) / peer_n
+    peer = best(lambda: python_loop(mon, y[:peer_n], z[:peer_n]), 3) / peer_n
+    print(f"load average (1, 5, 15 min): {os.getloadavg()}")
     print(f"replay of {n:.3g} samples: {n / replay:.3g} samples/s "
           f"({replay / n * 1e9:.2f} ns/sample; target > 1e8 samples/s)")
+    print(f"replay of {n:.3g} samples into preallocated arrays (out=): {n / filled:.3g} "
+          f"samples/s ({filled / n * 1e9:.2f} ns/sample)")
     print(f"replay of {chunk:.0e}-sample blocks (in cache): {chunk / cached:.3g} samples/s "
           f"({cached / chunk * 1e9:.2f} ns/sample)")
     print(f"update(): {per_call * 1e9:.0f} ns per call from Python (target < 1000 ns)")

@@ -4,6 +4,7 @@ ones within 50 ms of onset, faults named, and the table and plot written."""
 import json
 import os
 
+import numpy as np
 import pytest
 
 from servotwin import EHSA, EMA, evaluate, faults
@@ -28,6 +29,18 @@ def test_every_ehsa_fault_is_detected(ehsa_evaluation):
 def test_required_faults_within_50_ms(ehsa_evaluation, name):
     row = next(r for r in ehsa_evaluation.rows if r["fault"] == name)
     assert 0.0 <= row["delay_ms"] < 50.0
+
+
+def test_no_false_alarm_with_a_known_load():
+    """Nominal runs with a random load given to the monitor: the MSD carries the load
+    exactly (F = -FR), and no limit of the validity region is reached."""
+    p = EHSA.default()
+    mon = evaluate.calibrated_monitor(p, runs=3, loaded=True)
+    records = evaluate.nominal_runs(p, 20, 0.15, seed=2, loaded=True)
+    peaks = [np.max(np.abs(rec.FR)) for rec in records]
+    assert min(peaks) > 0.0 and 0.5 * evaluate.LOAD_MAX < max(peaks) <= evaluate.LOAD_MAX
+    assert all(share == 0 for rec in records for share in rec.limits.values())
+    assert evaluate.false_alarms(mon, records) == 0
 
 
 def test_every_ema_fault_is_detected():
@@ -57,10 +70,13 @@ def test_outputs_are_written(ehsa_evaluation, tmp_path):
 
 def test_cli_faults_evaluate(tmp_path, capsys):
     out = tmp_path / "ev"
-    assert main(["faults", "evaluate", "--fault", "spool_jam", "--runs", "2",
-                 "--out", str(out)]) == 0
+    assert main(["faults", "evaluate", "--fault", "leakage", "--runs", "2", "--trials", "1",
+                 "--load", "--out", str(out)]) == 0
     text = capsys.readouterr().out
-    assert "| spool_jam |" in text and "False alarms: 0 in 2" in text
+    assert "| leakage |" in text and "False alarms: 0 in 2" in text
+    assert "random known load" in text
+    row = json.loads((out / "summary.json").read_text())["faults"][0]
+    assert row["detected"] and row["delay_ms"] < 50.0
     assert (out / "table.csv").exists()
 
 
@@ -68,3 +84,13 @@ def test_cli_unknown_fault_is_one_line(capsys):
     assert main(["faults", "evaluate", "--fault", "leak"]) == 2
     err = capsys.readouterr().err
     assert "leak" in err and err.count("\n") == 1
+
+
+def test_cli_unwritable_out_fails_before_any_run(tmp_path, capsys):
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    assert main(["faults", "evaluate", "--out", str(blocker)]) == 2
+    assert "is a file" in capsys.readouterr().err
+    assert main(["faults", "evaluate", "--out", str(tmp_path / "no" / "dir")]) == 2
+    assert "does not exist" in capsys.readouterr().err
+    assert sorted(os.listdir(tmp_path)) == ["file"]

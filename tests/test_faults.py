@@ -100,3 +100,10 @@ def test_bad_fault_settings_are_refused(changes):
 def test_unknown_fault_names_the_choices():
     with pytest.raises(ParameterError, match="leakage"):
         faults.get("ehsa", "leak")
+
+
+def test_a_fault_of_another_model_is_refused():
+    with pytest.raises(ParameterError, match="backlash.*ema.*ehsa"):
+        faults.run(P, faults.get("ema", "backlash"), t_end=0.01)
+    with pytest.raises(ParameterError, match="EHSA or EMA"):
+        faults.run(equivalent(P).msd, None, t_end=0.01)

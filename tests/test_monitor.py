@@ -61,6 +61,19 @@ def test_update_and_replay_agree_bit_for_bit():
     assert one.state() == arrays.state()
 
 
+def test_replay_fills_given_arrays():
+    rng = np.random.default_rng(2)
+    y = 1e-4 * rng.standard_normal(200)
+    z = y + 1e-6 * rng.standard_normal(200)
+    buffers = (np.empty(200), np.empty(200, dtype=np.uint8))
+    r, flags = Monitor.for_model(EHSA.default(), DT).replay(y, z, out=buffers)
+    assert r is buffers[0] and flags is buffers[1]
+    r_new, f_new = Monitor.for_model(EHSA.default(), DT).replay(y, z)
+    assert np.array_equal(r, r_new) and np.array_equal(flags, f_new)
+    with pytest.raises(ParameterError, match="out must be"):
+        Monitor.for_model(EHSA.default(), DT).replay(y, z, out=(np.empty(200), np.empty(200)))
+
+
 @settings(max_examples=20, deadline=None)
 @given(split=st.integers(min_value=1, max_value=299))
 def test_state_round_trips_through_json(split):

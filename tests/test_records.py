@@ -53,7 +53,9 @@ def test_load_is_optional(tmp_path):
     (_csv(GOOD[:3] + [(1e-4, 0.0, 0.0, 0.0)] + GOOD[4:]), InputFileError,
      ["row 5", "does not increase"]),
     (_csv(GOOD[:2] + [(2e-4, 1e-4, "nan", 0.0), (3e-4, 1e-4, "", 0.0)] + GOOD[4:]),
-     InputFileError, ["row 4", "XJ is nan", "1 rows after"]),
+     InputFileError, ["row 4", "XJ is nan through row 5"]),
+    (_csv(GOOD[:2] + [(2e-4, 1e-4, "nan", 0.0), GOOD[3], (4e-4, "inf", 0.0, 0.0)] + GOOD[5:]),
+     InputFileError, ["row 4:", "XJ is nan;"]),  # the earliest bad row, whatever its column
     (_csv(GOOD, "t,ComC,XJ [N],FR"), UnitError, ["row 1", "XJ", "[N]"]),
     (_csv([(r[0], 0.1, 90.0, 0.0) for r in GOOD]), UnitError, ["row 2", "XJ", "mm"]),
     (_csv(GOOD[:3] + [(3.5e-4, 0.0, 0.0, 0.0)] + GOOD[4:]), InputFileError,

@@ -1,6 +1,7 @@
 """The `servotwin` command line. Bad input: one line on stderr, exit status 2."""
 
 import argparse
+import os
 import sys
 import warnings
 
@@ -235,9 +236,14 @@ def main(argv=None):
         try:
             args = parser().parse_args(argv)
             args.func(args)
+            sys.stdout.flush()  # a closed pipe shows here, inside the handler below
         except ServotwinError as exc:
             print(f"servotwin: error: {exc}", file=sys.stderr)
             return EXIT_BAD_INPUT
+        except BrokenPipeError:
+            # The reader (e.g. `| head`) has gone: stop quietly, as a Unix tool does.
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+            return 1
     return 0
 
 

@@ -3,7 +3,8 @@
     servotwin monitor RECORD.csv [--model ehsa|ema|msd] [--out FILE.csv] [--json]
     servotwin monitor --stream [--model ...]     samples t,ComC,XJ[,FR] on standard input
     servotwin identify RECORD.csv [--model ...] [--json]
-    servotwin faults evaluate [--model ehsa|ema] [--out DIR] [--runs N]
+    servotwin faults evaluate [--model ehsa|ema] [--out DIR] [--runs N] [--trials N]
+                              [--fault NAME ...] [--load]
     servotwin faults list [--model ehsa|ema]
 
 `add_parsers(subparsers)` adds them to the main `servotwin` parser.
@@ -80,6 +81,9 @@ def add_parsers(subs):
                     help="faulty runs per fault, each its own command and noise (default 3)")
     ev.add_argument("--fault", action="append", metavar="NAME",
                     help="evaluate only this fault (repeatable; default: all of the model's)")
+    ev.add_argument("--load", action="store_true",
+                    help="give every run a random external load, known to the monitor "
+                         "(a leak needs a pressure to show in steady running)")
     ev.set_defaults(func=cmd_faults_evaluate)
     ls = fsubs.add_parser("list", help="the faults, what they act on, default severity")
     ls.add_argument("--model", default="ehsa", choices=("ehsa", "ema"))
@@ -196,13 +200,14 @@ def cmd_identify(args):
 
 
 def cmd_faults_evaluate(args):
-    from .evaluate import evaluate, write
+    from .evaluate import check_folder, evaluate, write
     from .faults import get
 
     for name in args.fault or []:
         get(args.model, name)  # an unknown name fails before any run
+    check_folder(args.out)  # and so does an output folder that cannot be written
     ev = evaluate(load_params(args), nominal=args.runs, names=args.fault, trials=args.trials,
-                  progress=progress("faults", "fault"))
+                  loaded=args.load, progress=progress("faults", "fault"))
     write(ev, args.out)
     print(ev.markdown(), end="")
     print(f"wrote table.csv, table.md, summary.json and delays.png to {args.out}")

@@ -220,7 +220,13 @@ def run(params, fault=None, command=None, load=None, t_end=0.2, dt=1e-5, every=1
     noise: rms [m] of the nominal transducer noise; seed: of its random draws.
     The record's `truth` holds the true XJ and the model's other channels.
     """
-    module = FULL_MODELS[type(params)]
+    module = FULL_MODELS.get(type(params))
+    if module is None:
+        raise ParameterError(f"faults.run takes an EHSA or EMA set, not "
+                             f"{type(params).__name__}")
+    if fault is not None and fault.model != params.MODEL:
+        raise ParameterError(f"fault {fault.name} is a fault of the {fault.model} model; "
+                             f"it cannot act on the {params.MODEL} model")
     command = signals.parse(command if command is not None else signals.Zero(), "command")
     load = signals.parse(load if load is not None else signals.Zero(), "load")
     n = steps(t_end, dt)

@@ -249,17 +249,23 @@ class Monitor:
         CUSUM_HIGH, CUSUM_LOW (0: no alarm on this sample)."""
         return _update(self._s, ComC, XJ, -FR)
 
-    def replay(self, ComC, XJ, FR=None):
+    def replay(self, ComC, XJ, FR=None, out=None):
         """Whole arrays at once (continuing from the current state):
-        (residuals [m], flags per sample as uint8)."""
+        (residuals [m], flags per sample as uint8). `out`: a (float64, uint8) pair of
+        arrays of the record's length to fill instead of new ones (no allocation, no
+        page faults on first touch: the path for long or repeated replays)."""
         y = np.ascontiguousarray(ComC, dtype=np.float64)
         z = np.ascontiguousarray(XJ, dtype=np.float64)
         f = np.zeros(0) if FR is None else np.ascontiguousarray(FR, dtype=np.float64)
         if not (y.shape == z.shape and y.ndim == 1 and (FR is None or f.shape == y.shape)):
             raise ParameterError(f"replay: ComC, XJ and FR must be 1-D arrays of one length, "
                                  f"not {y.shape}, {z.shape}, {f.shape}")
-        residual = np.empty_like(y)
-        flags = np.empty(y.shape, dtype=np.uint8)
+        residual, flags = (np.empty_like(y), np.empty(y.shape, dtype=np.uint8)) \
+            if out is None else out
+        if not (residual.dtype == np.float64 and flags.dtype == np.uint8
+                and residual.shape == flags.shape == y.shape):
+            raise ParameterError(f"replay: out must be a float64 and a uint8 array of "
+                                 f"shape {y.shape}")
         _replay(self._s, y, z, f, residual, flags)
         return residual, flags
 

@@ -9,13 +9,12 @@ A column may give its unit in brackets, ``XJ [mm]``; a bare column is SI. Every
 error names the row (as a spreadsheet numbers it, the header being row 1).
 """
 
-import csv
-import os
 import re
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from .csvfile import read_rows
 from .errors import InputFileError, UnitError
 from .files import write_table
 from .units import mismatch, quantity
@@ -60,14 +59,7 @@ class Record:
 
 def read(path):
     """Read and check a CSV record; raise InputFileError/UnitError naming the row."""
-    name = os.fspath(path)
-    try:
-        with open(name, newline="") as fh:
-            rows = list(csv.reader(fh))
-    except FileNotFoundError:
-        raise InputFileError(f"record {name!r} does not exist") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputFileError(f"record {name!r} cannot be read: {exc}") from None
+    name, rows = read_rows(path, "record")
     # Blank lines are skipped but keep their place in the row numbers of the messages.
     rows = [(i + 1, r) for i, r in enumerate(rows) if any(c.strip() for c in r)]
     if not rows:
@@ -89,14 +81,7 @@ def from_columns(columns, name="record", rows=None):
     rows = np.arange(2, len(t) + 2) if rows is None else np.asarray(rows)
     if len(t) < 3:
         raise InputFileError(f"{name}: {len(t)} data row(s); a record needs at least 3")
-    for col, values in columns.items():
-        bad = np.flatnonzero(~np.isfinite(np.asarray(values, dtype=float)))
-        if bad.size:
-            run = _run_length(bad)
-            value = float(np.asarray(values, dtype=float)[bad[0]])
-            raise InputFileError(f"{name}, row {rows[bad[0]]}: {col} is {value}"
-                                 f"{f' (and the {run - 1} rows after it)' if run > 1 else ''};"
-                                 " every value must be a finite number")
+    _check_finite(columns, name, rows)
     _check_time(t, name, rows)
     for col in ("ComC", "XJ"):
         big = np.flatnonzero(np.abs(columns[col]) > MAX_POSITION)
@@ -181,6 +166,24 @@ def _check_time(t, name, rows):
         i = uneven[0] + 1
         raise InputFileError(f"{name}, row {rows[i]}: time step {dt[i - 1]:g} s differs "
                              f"from the first one {dt[0]:g} s; a record must be sampled uniformly")
+
+
+def _check_finite(columns, name, rows):
+    """Refuse a missing or non-finite value, naming the earliest such row, its column
+    and how many rows of that column stay bad from there (a dropout is usually a run)."""
+    first = None
+    for col, values in columns.items():
+        bad = np.flatnonzero(~np.isfinite(np.asarray(values, dtype=float)))
+        if bad.size and (first is None or bad[0] < first[1][0]):
+            first = (col, bad)
+    if first is None:
+        return
+    col, bad = first
+    run = _run_length(bad)
+    value = float(np.asarray(columns[col], dtype=float)[bad[0]])
+    through = f" through row {rows[bad[0] + run - 1]}" if run > 1 else ""
+    raise InputFileError(f"{name}, row {rows[bad[0]]}: {col} is {value}{through}; every "
+                         "value must be a finite number")
 
 
 def _run_length(bad):

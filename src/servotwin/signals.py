@@ -9,16 +9,15 @@ Amounts are SI floats or text with a unit (``"0.9 mm"``, ``"8 kN"``); a bare num
 SI. A command is a position [m], a load a force [N].
 """
 
-import csv
 import math
-import os
 import re
 from dataclasses import dataclass
 
 import numpy as np
 
+from .csvfile import read_rows
 from .errors import InputFileError, SignalError
-from .units import WRONG_DIMENSION, mismatch, quantity
+from .units import WRONG_DIMENSION, in_unit, mismatch, quantity
 
 # What each role's amounts are measured in: (value, rate)
 ROLES = {"command": ("m", "m/s"), "load": ("N", "N/s")}
@@ -202,7 +201,7 @@ def _parse_amount(text, kinds, what):
     problems = [mismatch(q, unit) for unit in kinds]
     for unit, problem in zip(kinds, problems):
         if not problem:
-            return float(q.to(unit).magnitude), unit
+            return in_unit(text, q, unit), unit
     problem = next((p for p in problems if p != WRONG_DIMENSION), "has the wrong unit")
     raise SignalError(f"{what}: {text!r} {problem}; expected {' or '.join(kinds)}")
 
@@ -261,14 +260,7 @@ def table(source, values=None):
 
 
 def read_table(path):
-    name = os.fspath(path)
-    try:
-        with open(name, newline="") as fh:
-            rows = list(csv.reader(fh))
-    except FileNotFoundError:
-        raise InputFileError(f"signal file {name!r} does not exist") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputFileError(f"signal file {name!r} cannot be read: {exc}") from None
+    name, rows = read_rows(path, "signal file")
     if not rows:
         raise InputFileError(f"signal file {name!r} is empty; expected a header 't,value' "
                              "and rows")
