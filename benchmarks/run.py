@@ -1,7 +1,9 @@
 """servotwin against its peers, side by side in one process, on the same equations.
 
-    python benchmarks/run.py            # everything, ~2-4 min on 2 cores
+    python benchmarks/run.py            # everything, ~4-5 min on 2 cores
     python benchmarks/run.py --quick    # no 100,000-run Monte Carlo, fewer repeats
+    OPENBLAS_NUM_THREADS=1 python benchmarks/run.py --quick --out benchmarks/results-openblas1.json
+                                        # BLAS on one thread, for us and the peers alike
 
 Prints each target with its measured figure and writes benchmarks/results.json. Every
 time is the best of several repeats (the machine is shared: the best is the least
@@ -130,9 +132,11 @@ def ehsa_matched(repeat):
         if error(r["XJ"]) <= ACCURACY:
             ours = {"dt": dt, "error": error(r["XJ"])}
             break
-    with_warnings_off = _quiet(lambda: st.simulate(p, STEP, t_end=t_end, dt=ours["dt"],
-                                                   every=round(SAMPLE / ours["dt"])))
-    ours["s"] = best(with_warnings_off, repeat * 3)
+    # The command as a Signal, as the peers get their right-hand side built beforehand.
+    command, every = st.step(9e-4), round(SAMPLE / ours["dt"])
+    ours["s"] = best(_quiet(lambda: st.simulate(p, command, t_end=t_end, dt=ours["dt"],
+                                                every=every)), repeat * 3)
+    ours["kernel_s"] = _kernel(p, t_end, ours["dt"], every, repeat * 3)
     out["ours"] = ours
     rates = ehsa_rhs(p, 9e-4)
     check = solve_ivp(rates, (0, t_end), [0.0, 0.0, 0.0], method="DOP853", rtol=1e-11,
@@ -148,12 +152,14 @@ def ehsa_matched(repeat):
     fastest = min((v for v in peers.values() if v), key=lambda v: v["s"])
     out["fastest_solve_ivp"] = fastest
     out["ratio_fastest_solve_ivp"] = fastest["s"] / ours["s"]
+    out["ratio_fastest_solve_ivp_kernel"] = fastest["s"] / ours["kernel_s"]
     out["input_output_response"] = _io_response(p, t_eval, error, repeat)
     io = out["input_output_response"]
     out["ratio_input_output_response"] = io["s"] / ours["s"] if io else None
-    out["one_second_default_dt_s"] = best(_quiet(lambda: st.simulate(p, STEP, t_end=1.0)),
+    out["ratio_input_output_response_kernel"] = io["s"] / ours["kernel_s"] if io else None
+    out["one_second_default_dt_s"] = best(_quiet(lambda: st.simulate(p, command, t_end=1.0)),
                                           repeat * 3)
-    out["one_second_default_dt_kernel_s"] = _kernel_one_second(p, repeat * 3)
+    out["one_second_default_dt_kernel_s"] = _kernel(p, 1.0, 1e-5, 1, repeat * 3)
     return out
 
 
@@ -163,7 +169,7 @@ def _loosest(solve, error, repeat):
         xj = solve(rtol)
         if error(xj) <= ACCURACY:
             return {"rtol": float(rtol), "error": error(xj),
-                    "s": best(lambda: solve(rtol), max(2, repeat // 2))}
+                    "s": best(lambda rtol=rtol: solve(rtol), max(2, repeat // 2))}
     return None
 
 
@@ -186,16 +192,18 @@ def _io_response(p, t_eval, error, repeat):
     return _loosest(solve, error, repeat)
 
 
-def _kernel_one_second(p, repeat):
+def _kernel(p, t_end, dt, every, repeat):
+    """The compiled EHSA kernel alone on inputs sampled beforehand [s]."""
     from servotwin.models import ehsa
 
-    n = 100_000
-    t = np.arange(n + 1) * 1e-5
+    n = round(t_end / dt)
+    t = np.arange(n + 1) * dt
     u_right, u_mid, u_left = simulate_module.inputs(st.step(9e-4), st.signals.Zero(), t)
-    P, x0 = p.to_array(), ehsa.initial_state(p)
-    out = np.empty((n + 1, len(ehsa.CHANNELS)))
+    P = p.to_array()
+    out = np.empty((n // every + 1, len(ehsa.CHANNELS)))
     counts = np.zeros(len(ehsa.LIMITS), dtype=np.int64)
-    return best(lambda: ehsa.run(P, x0, 1e-5, u_right, u_mid, u_left, 1, out, counts), repeat)
+    return best(lambda: ehsa.run(P, ehsa.initial_state(p), dt, u_right, u_mid, u_left, every,
+                                 out, counts), repeat)
 
 
 def _quiet(f):
@@ -210,29 +218,24 @@ def _quiet(f):
 # batches: state-steps per second with metrics only
 def batches(repeat):
     n = 5000  # the paper's 0.05 s at dt = 1e-5
-    msd_runs, ehsa_runs = 200_000, 4_000
-    base_m = st.MSD()
-    vary_m = {"Krel": np.linspace(1e7, 1e9, msd_runs)}
-    base_e = st.EHSA.default()
-    vary_e = {"GAP": np.linspace(2.0, 20.0, ehsa_runs)}
+    runs = {"msd": 200_000, "ehsa": 4_000, "ema": 4_000}
+    # States the default sets integrate: the MSD (x, v); the EHSA with a first-order
+    # valve, incompressible (XS, XJ, DXJ: PJ is algebraic); the rigid EMA (I, XJ, DXJ).
+    states = {"msd": 2, "ehsa": 3, "ema": 3}
+    jobs = {"msd": (st.MSD(), {"Krel": np.linspace(1e7, 1e9, runs["msd"])}),
+            "ehsa": (st.EHSA.default(), {"GAP": np.linspace(2.0, 20.0, runs["ehsa"])}),
+            "ema": (st.EMA.default(), {"GAP": np.linspace(1e4, 1e5, runs["ema"])})}
+    out = {"steps": n, "threads": _threads(), "states": states}
+    for model, (base, vary) in jobs.items():
+        def run(base=base, vary=vary):
+            return simulate_batch(base, vary=vary, command=STEP, keep="metrics")
 
-    def run_m():
-        return simulate_batch(base_m, vary=vary_m, command=STEP, keep="metrics")
-
-    def run_e():
-        return simulate_batch(base_e, vary=vary_e, command=STEP, keep="metrics")
-
-    run_m(), run_e()
-    tm, te = best(run_m, repeat), best(run_e, repeat)
-    return {
-        "steps": n, "msd_runs": msd_runs, "ehsa_runs": ehsa_runs,
-        "msd_s": tm, "ehsa_s": te,
-        "msd_state_steps_per_s": 2 * msd_runs * n / tm,
-        "ehsa_states": "XS, XJ, DXJ (first-order valve, incompressible: PJ is algebraic)",
-        "ehsa_state_steps_per_s": 3 * ehsa_runs * n / te,
-        "ehsa_run_steps_per_s": ehsa_runs * n / te,
-        "threads": _threads(),
-    }
+        run()
+        seconds = best(run, repeat)
+        out[model] = {"runs": runs[model], "s": seconds,
+                      "run_steps_per_s": runs[model] * n / seconds,
+                      "state_steps_per_s": states[model] * runs[model] * n / seconds}
+    return out
 
 
 def _threads():
@@ -244,17 +247,28 @@ def _threads():
 # ---------------------------------------------------------------------------------------
 # the paper's claim: the equivalent against the full model, one run each
 def paper_claim(repeat):
+    """Time per run of the full model and of its equivalent on the paper's cases. Both
+    give the 501 samples of 0.05 s at 1e-4 s: the full model steps at the default dt
+    (1e-5 s) and keeps every 10th sample; the equivalent, exact at any step, steps at the
+    sampling interval itself ("matched sampling") - and, for reference, also at 1e-5 s."""
     rows = {}
-    for case in cases():
-        p = case.params("ehsa")
-        eq = st.equivalent(p).msd
-        full = best(_quiet(lambda: st.simulate(p, case.command, case.load, case.t_end)),
-                    repeat * 3)
-        equivalent = best(lambda: st.simulate(eq, case.command, case.load, case.t_end),
-                          repeat * 3)
-        rows[case.name] = {"full_s": full, "equivalent_s": equivalent,
-                           "ratio": full / equivalent}
+    for model in ("ehsa", "ema"):
+        for case in cases():
+            command = st.signals.parse(case.command, "command") if case.command else None
+            load = st.signals.parse(case.load, "load") if case.load else None
+            rows[f"{model}_{case.name}"] = _claim(case.params(model), command, load,
+                                                  case.t_end, repeat)
     return rows
+
+
+def _claim(p, command, load, t_end, repeat):
+    eq = st.equivalent(p).msd
+    full = best(_quiet(lambda: st.simulate(p, command, load, t_end, every=10)), repeat * 3)
+    same_dt = best(lambda: st.simulate(eq, command, load, t_end, every=10), repeat * 3)
+    matched = best(lambda: st.simulate(eq, command, load, t_end, dt=SAMPLE), repeat * 3)
+    return {"full_s": full, "equivalent_same_dt_s": same_dt,
+            "equivalent_matched_sampling_s": matched, "ratio_same_dt": full / same_dt,
+            "ratio_matched_sampling": full / matched}
 
 
 # ---------------------------------------------------------------------------------------
@@ -292,9 +306,9 @@ def monte_carlo(samples):
     start = time.perf_counter()
     there = sweep.run(p, vary, STEP, scheduler="local")
     t_there = time.perf_counter() - start
-    same = all(np.array_equal(here[v].values, there[v].values) for v in here.data_vars)
     return {"samples": samples, "here_s": t_here, "dask_local_cluster_s": t_there,
-            "identical_metrics": bool(same),
+            "identical_metrics": bool(here.identical(there)),
+            "workers": os.cpu_count(),
             "max_rel_diff_median": float(np.median(here.max_rel_diff.values))}
 
 
@@ -303,11 +317,15 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="skip the 100,000-run Monte Carlo")
     parser.add_argument("--repeat", type=int, default=7, help="repeats per timing (best of)")
+    parser.add_argument("--out", default=os.path.join(HERE, "results.json"),
+                        help="where to write the figures (JSON)")
     args = parser.parse_args()
     repeat = 3 if args.quick else args.repeat
     results = {"machine": {"cpu_count": os.cpu_count(), "platform": platform.platform(),
                            "python": platform.python_version(),
-                           "load_average_before": os.getloadavg()},
+                           "load_average_before": os.getloadavg(),
+                           # OpenBLAS threads on tiny matrices stall on a busy machine.
+                           "OPENBLAS_NUM_THREADS": os.environ.get("OPENBLAS_NUM_THREADS")},
                "versions": {"servotwin": st.__version__, "numpy": np.__version__,
                             "scipy": scipy.__version__, "control": control.__version__}}
     _quiet(lambda: st.simulate(st.EHSA.default(), STEP))()  # compile or load the kernels
@@ -323,7 +341,7 @@ def main():
         results[name] = section()
         print(f"[{name}: {time.perf_counter() - start:.1f} s]", file=sys.stderr)
     results["machine"]["load_average_after"] = os.getloadavg()
-    with open(os.path.join(HERE, "results.json"), "w") as fh:
+    with open(args.out, "w") as fh:
         json.dump(results, fh, indent=2)
         fh.write("\n")
     report(results)
@@ -332,46 +350,55 @@ def main():
 def report(r):
     m, e, b, s = r["msd_single"], r["ehsa_matched"], r["batches"], r["startup"]
     lines = [
-        f"load average before {r['machine']['load_average_before']}, "
-        f"after {r['machine']['load_average_after']}",
+        (f"load average before {r['machine']['load_average_before']}, "
+        f"after {r['machine']['load_average_after']}"),
         "MSD, one run of 1e5 steps (target >= 500x):",
-        f"  ours {m['ours_kernel_s'] * 1e3:.3f} ms (kernel on sampled inputs), "
-        f"{m['ours_simulate_s'] * 1e3:.3f} ms (st.simulate with a Signal)",
-        f"  scipy.signal.lsim {m['lsim_s'] * 1e3:.1f} ms: {m['ratio_lsim_kernel']:.0f}x kernel, "
-        f"{m['ratio_lsim_simulate']:.0f}x simulate",
-        f"  control.forced_response {m['forced_response_s'] * 1e3:.1f} ms: "
+        (f"  ours {m['ours_kernel_s'] * 1e3:.3f} ms (kernel on sampled inputs), "
+        f"{m['ours_simulate_s'] * 1e3:.3f} ms (st.simulate with a Signal)"),
+        (f"  scipy.signal.lsim {m['lsim_s'] * 1e3:.1f} ms: {m['ratio_lsim_kernel']:.0f}x kernel, "
+        f"{m['ratio_lsim_simulate']:.0f}x simulate"),
+        (f"  control.forced_response {m['forced_response_s'] * 1e3:.1f} ms: "
         f"{m['ratio_forced_response_kernel']:.0f}x kernel, "
-        f"{m['ratio_forced_response_simulate']:.0f}x simulate",
+        f"{m['ratio_forced_response_simulate']:.0f}x simulate"),
         "EHSA step case, matched accuracy <= 1e-6 of the peak:",
-        f"  ours dt = {e['ours']['dt']:g} s, error {e['ours']['error']:.2g}, "
-        f"{e['ours']['s'] * 1e3:.3f} ms",
+        (f"  ours dt = {e['ours']['dt']:g} s, error {e['ours']['error']:.2g}, "
+        f"{e['ours']['s'] * 1e3:.3f} ms"),
     ]
     for method, v in e["solve_ivp"].items():
         lines.append(f"  solve_ivp {method}: " + (f"rtol {v['rtol']:g}, {v['s'] * 1e3:.1f} ms"
                                                   if v else "did not reach the accuracy"))
     io = e["input_output_response"]
     lines += [
-        f"  fastest solve_ivp / ours = {e['ratio_fastest_solve_ivp']:.0f}x (target >= 20x)",
+        f"  ours, kernel alone: {e['ours']['kernel_s'] * 1e3:.3f} ms",
+        (f"  fastest solve_ivp / ours = {e['ratio_fastest_solve_ivp']:.0f}x st.simulate, "
+        f"{e['ratio_fastest_solve_ivp_kernel']:.0f}x kernel (target >= 20x)"),
         "  control.input_output_response: " + (
             f"rtol {io['rtol']:g}, {io['s'] * 1e3:.1f} ms, "
-            f"{e['ratio_input_output_response']:.0f}x (target >= 100x)" if io else
-            "did not reach the accuracy"),
-        f"  1 s at the default dt: {e['one_second_default_dt_s'] * 1e3:.2f} ms with "
+            f"{e['ratio_input_output_response']:.0f}x st.simulate, "
+            f"{e['ratio_input_output_response_kernel']:.0f}x kernel (target >= 100x)"
+            if io else "did not reach the accuracy"),
+        (f"  1 s at the default dt: {e['one_second_default_dt_s'] * 1e3:.2f} ms with "
         f"st.simulate, {e['one_second_default_dt_kernel_s'] * 1e3:.2f} ms kernel "
-        "(target <= 5 ms)",
-        f"Batches, metrics only, {b['threads']} threads:",
-        f"  MSD {b['msd_state_steps_per_s']:.3g} state-steps/s (target >= 2e9)",
-        f"  EHSA {b['ehsa_state_steps_per_s']:.3g} state-steps/s (3 states; target >= 6e7)",
-        "Paper's claim, equivalent vs full model per run (dt 1e-5, 0.05 s):",
+        "(target <= 5 ms)"),
+        f"Batches, metrics only, {b['threads']} threads (targets MSD >= 2e9, EHSA >= 6e7):",
     ]
+    for model in ("msd", "ehsa", "ema"):
+        v = b[model]
+        lines.append(f"  {model}: {v['runs']} runs, {v['s']:.2f} s, {v['state_steps_per_s']:.3g} "
+                     f"state-steps/s ({b['states'][model]} states), "
+                     f"{v['run_steps_per_s']:.3g} run-steps/s")
+    lines.append("Paper's claim, full model / equivalent per run, 501 samples of 0.05 s:")
     for name, v in r["paper_claim"].items():
-        lines.append(f"  {name}: full {v['full_s'] * 1e3:.3f} ms, equivalent "
-                     f"{v['equivalent_s'] * 1e3:.3f} ms, ratio {v['ratio']:.1f}x")
+        lines.append(f"  {name}: full {v['full_s'] * 1e3:.3f} ms; equivalent "
+                     f"{v['equivalent_matched_sampling_s'] * 1e3:.3f} ms at dt 1e-4 "
+                     f"({v['ratio_matched_sampling']:.1f}x), "
+                     f"{v['equivalent_same_dt_s'] * 1e3:.3f} ms at dt 1e-5 "
+                     f"({v['ratio_same_dt']:.1f}x)")
     lines += [
-        f"Start-up: first call compiles in {s['first_call_compile_simulate_s']:.1f} s "
+        (f"Start-up: first call compiles in {s['first_call_compile_simulate_s']:.1f} s "
         f"(simulate), {s['first_call_compile_batch_s']:.1f} s (batch); warm "
         f"`servotwin simulate ehsa` {s['warm_servotwin_simulate_ehsa_wall_s']:.2f} s wall "
-        "(target <= 2 s)",
+        "(target <= 2 s)"),
     ]
     if "monte_carlo" in r:
         mc = r["monte_carlo"]

@@ -11,11 +11,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as hs
 
 import servotwin as st
-from servotwin.batch import simulate_batch
+from servotwin.batch import equivalent_coefficients, simulate_batch
 from servotwin.compare import compare
-from servotwin.equivalence import ehsa_to_msd
+from servotwin.equivalence import equivalent
 from servotwin.errors import ParameterError, SignalError
-from servotwin.models import ehsa_batch, msd, msd_batch
+from servotwin.models import msd, msd_batch
 
 STEP = "step:0.9mm"
 T_END = 0.01
@@ -140,15 +140,41 @@ def test_compiled_discretisation_is_scipys(m, kass, krel, crel, cass, dt):
         np.testing.assert_allclose(got, want, rtol=1e-10, atol=1e-13 * np.max(np.abs(want)))
 
 
-@settings(max_examples=25, deadline=None)
-@given(gap=hs.floats(0.1, 1e3), gad=hs.floats(0.0, 1.0), gas=hs.floats(0.0, 1.0),
-       clk=hs.floats(0.0, 1e-11), kaer=hs.floats(0.0, 1e9), aj=hs.floats(1e-4, 1e-2))
-def test_compiled_equivalent_is_equations_4_to_8(gap, gad, gas, clk, kaer, aj):
-    p = st.EHSA.default().replace(GAP=gap, GAD=gad, GAS=gas, CLK=clk, Kaer=kaer, AJ=aj)
-    got = ehsa_batch.equivalent_coefficients(p.to_array()[None, :])[:, 0]
-    want = ehsa_to_msd(p)[0]
-    np.testing.assert_allclose(got, [want.M, want.Kass, want.Krel, want.Crel, want.Cass],
-                               rtol=1e-14)
+def test_each_run_gets_the_equivalent_of_its_own_set():
+    base = st.EHSA.default()
+    sets = [base.replace(GAP=gap, CLK=clk, valve_order=order, WSV=1e4)
+            for gap in (5.0, 50.0) for clk in (0.0, 1e-12) for order in (1, 2)]
+    P = np.array([p.to_array() for p in [*sets, *sets[::-1]]])
+    got = np.array(equivalent_coefficients(base, P))
+    for r, p in enumerate([*sets, *sets[::-1]]):
+        m = equivalent(p).msd
+        np.testing.assert_array_equal(got[:, r], [m.M, m.Kass, m.Krel, m.Crel, m.Cass])
+
+
+def test_ema_batch_runs_are_the_single_runs():
+    base = st.EMA.default()
+    sets = [base, base.replace(GAP=2e5), base.replace(L=0.0), base.replace(KI=0.5),
+            base.replace(FSJ=300.0, FDJ=200.0), base.replace(KT=2e7, BL=1e-5)]
+    ds = simulate_batch(sets, command=STEP, load="step:1kN@0.005", t_end=T_END, every=5)
+    for r, p in enumerate(sets):
+        one = st.simulate(p, STEP, "step:1kN@0.005", T_END, every=5)
+        for name in ("XJ", "DXJ", "I", "U", "XM", "wM"):
+            np.testing.assert_array_equal(ds[name].values[r], one[name])
+        for name, share in one.limits.items():
+            assert ds[f"limit_{name}"].values[r] == share
+    assert {"GAP", "L", "KI", "FSJ", "KT", "BL"} <= set(ds.coords)
+
+
+def test_ema_metrics_are_the_comparison_with_the_equivalent():
+    base = st.EMA.default()
+    gaps = np.array([1e4, 6.25e4, 2e5])  # the last reaches the current limit
+    ds = simulate_batch(base, vary={"GAP": gaps}, command=STEP, t_end=T_END, keep="metrics")
+    for r, gap in enumerate(gaps):
+        cmp = compare(base.replace(GAP=gap), STEP, t_end=T_END)
+        assert ds.final.values[r] == cmp.full.position[-1]
+        assert ds.max_diff.values[r] == pytest.approx(np.max(np.abs(cmp.difference)), rel=1e-9)
+        assert ds.max_rel_diff.values[r] == pytest.approx(cmp.max_rel_diff, rel=1e-9)
+    assert ds.limit_current.values[-1] > 0 and ds.limit_current.values[0] == 0
 
 
 def test_coarse_step_in_a_batch_warns():

@@ -140,3 +140,9 @@ def test_command_bad_input_is_one_line_and_exit_2(argv, words, capsys):
 def test_unwritable_outputs_fail_before_any_run(tmp_path):
     with pytest.raises(OutputFileError):
         sweep.write(xr.Dataset(), tmp_path / "missing" / "s.nc")
+
+
+def test_command_sweeps_the_ema(capsys):
+    code, text, _ = _sweep(["ema", "--vary", "GAP=2e4:2e5:log:3", "--command", STEP,
+                            "--t-end", "0.01", "--metric", "limit_current"], capsys)
+    assert code == 0 and "ema: 3 runs" in text and "limit_current" in text

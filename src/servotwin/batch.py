@@ -16,24 +16,26 @@ from collections.abc import Sequence
 import numpy as np
 
 from . import __version__, signals, stepsize
+from .equivalence import RULES
 from .errors import ParameterError, SignalError
-from .models import ehsa as ehsa_model
-from .models import ehsa_batch, msd_batch
+from .models import batches, ehsa, ema, full_batch, msd_batch
 from .models import msd as msd_model
-from .params import EHSA, MSD
+from .params import EHSA, EMA, MSD
 from .params.base import ParamSet
 from .simulate import DEFAULT_DT, DEFAULT_T_END, fastest_modes, inputs, steps
 
 KEEPS = ("trajectory", "final", "metrics")
 GUARDED_RUNS = 64  # above this many runs the step-size guard checks the extreme ones only
 MSD_COEFFICIENTS = ("M", "Kass", "Krel", "Crel", "Cass")
+# The full models: parameter set type -> (single-run kernel module, batch kernel code)
+FULL_MODELS = {EHSA: (ehsa, batches.EHSA), EMA: (ema, batches.EMA)}
 
 
 def simulate_batch(params, vary=None, command=None, load=None, t_end=DEFAULT_T_END,
                    dt=DEFAULT_DT, keep="trajectory", every=1, parallel=True):
     """Simulate many runs from rest in one compiled call.
 
-    params: a list of parameter sets of one model (EHSA or MSD), or one set with `vary`,
+    params: a list of parameter sets of one model (EHSA, EMA or MSD), or one set with `vary`,
         a dict {name: array of values, one per run} (SI floats or text with units).
     command, load: one signal (or spec) for every run, or a list with one per run.
     keep: "trajectory" (every `every`-th sample), "final" (the channels at t_end) or
@@ -56,11 +58,11 @@ def simulate_batch(params, vary=None, command=None, load=None, t_end=DEFAULT_T_E
     stride = every if keep == "trajectory" else 0
     if isinstance(base, MSD):
         data = _msd(P, dt, u_right, u_left, stride, parallel, keep)
-    elif isinstance(base, EHSA):
+    elif type(base) in FULL_MODELS:
         _guard(base, P, coords, dt)
-        data = _ehsa(P, dt, u_right, u_mid, u_left, stride, parallel, keep, n)
+        data = _full(base, P, dt, u_right, u_mid, u_left, stride, parallel, keep, n)
     else:
-        raise TypeError(f"simulate_batch() takes EHSA or MSD parameter sets, not "
+        raise TypeError(f"simulate_batch() takes EHSA, EMA or MSD parameter sets, not "
                         f"{type(base).__name__}")
     attrs = {"model": base.MODEL, "servotwin_version": __version__, "params": base.to_toml(),
              "t_end": float(t_end), "dt": float(dt), "keep": keep,
@@ -72,7 +74,8 @@ def metric_names(base):
     """The names of the metrics (and limit fractions) a batch of `base`'s model keeps."""
     if isinstance(base, MSD):
         return list(msd_batch.METRICS)
-    return [*ehsa_batch.METRICS, *(f"limit_{name}" for name in ehsa_model.LIMITS)]
+    module = FULL_MODELS[type(base)][0]
+    return [*full_batch.METRICS, *(f"limit_{name}" for name in module.LIMITS)]
 
 
 # parameter sets ---------------------------------------------------------------------
@@ -164,16 +167,25 @@ def _guard(base, P, coords, dt):
     else:
         picks = sorted({0, *(int(i) for v in coords.values()
                              for i in (np.argmin(v), np.argmax(v)))})
-    names = base.names()
+    module = FULL_MODELS[type(base)][0]
+    row = _decoder(base)
     for r in picks:
-        p = base.replace(**{name: _decoded(base, name, P[r, j])
-                            for j, name in enumerate(names)})
-        stepsize.check(fastest_modes(ehsa_model, p), dt, base.MODEL)
+        stepsize.check(fastest_modes(module, base.replace(**row(P[r]))), dt, base.MODEL)
 
 
-def _decoded(base, name, code):
-    spec = base.spec(name)
-    return spec.choices[int(code)] if spec.choices is not None else float(code)
+def _decoder(base):
+    """A function from one run's parameter array to {name: value}, switches decoded."""
+    names = base.names()
+    choices = {name: base.spec(name).choices for name in names
+               if base.spec(name).choices is not None}
+
+    def row(values):
+        out = dict(zip(names, values.tolist()))
+        for name, options in choices.items():
+            out[name] = options[int(out[name])]
+        return out
+
+    return row
 
 
 # signals -----------------------------------------------------------------------------
@@ -222,27 +234,42 @@ def _msd(P, dt, u_right, u_left, stride, parallel, keep):
     return {name: (("run",), metrics[:, j]) for j, name in enumerate(msd_batch.METRICS)}
 
 
-def _ehsa(P, dt, u_right, u_mid, u_left, stride, parallel, keep, n):
+def _full(base, P, dt, u_right, u_mid, u_left, stride, parallel, keep, n):
+    module, code = FULL_MODELS[type(base)]
     runs = P.shape[0]
-    G = msd_batch.coefficients(*ehsa_batch.equivalent_coefficients(P), dt)
-    X0 = np.zeros((runs, 5))
+    G = msd_batch.coefficients(*equivalent_coefficients(base, P), dt)
+    X0 = np.tile(module.initial_state(base), (runs, 1))
     samples = n // stride + 1 if stride else 0
-    channels = [name for name, _, _ in ehsa_model.CHANNELS]
+    channels = [name for name, _, _ in module.CHANNELS]
     traj = np.empty((runs, samples, len(channels)))
     final = np.empty((runs, len(channels)))
-    counts = np.zeros((runs, len(ehsa_model.LIMITS)), dtype=np.int64)
-    metrics = np.empty((runs, len(ehsa_batch.METRICS)))
-    kernel = ehsa_batch.run_parallel if parallel else ehsa_batch.run_serial
-    kernel(P, X0, G, dt, u_right, u_mid, u_left, max(stride, 1), traj, final, counts, metrics)
+    counts = np.zeros((runs, len(module.LIMITS)), dtype=np.int64)
+    metrics = np.empty((runs, len(full_batch.METRICS)))
+    kernel = batches.run_parallel if parallel else batches.run_serial
+    kernel(code, P, X0, G, dt, u_right, u_mid, u_left, max(stride, 1), traj, final, counts,
+           metrics)
     if keep == "trajectory":
         data = {name: (("run", "time"), traj[:, :, j]) for j, name in enumerate(channels)}
     elif keep == "final":
         data = {name: (("run",), final[:, j]) for j, name in enumerate(channels)}
     else:
-        data = {name: (("run",), metrics[:, j]) for j, name in enumerate(ehsa_batch.METRICS)}
-    for j, name in enumerate(ehsa_model.LIMITS):
+        data = {name: (("run",), metrics[:, j]) for j, name in enumerate(full_batch.METRICS)}
+    for j, name in enumerate(module.LIMITS):
         data[f"limit_{name}"] = (("run",), counts[:, j] / n)
     return data
+
+
+def equivalent_coefficients(base, P):
+    """(M, Kass, Krel, Crel, Cass), each an array over the runs, of the equivalents of a
+    full model's runs P (runs x parameters): equivalence's own rule (paper eqs. 4-10),
+    evaluated once per distinct parameter set."""
+    rule, row = RULES[type(base)], _decoder(base)
+    unique, which = np.unique(P, axis=0, return_inverse=True)
+    out = np.empty((5, len(unique)))
+    for u, values in enumerate(unique):
+        msd = rule(types.SimpleNamespace(**row(values)))[0]
+        out[:, u] = [getattr(msd, name) for name in MSD_COEFFICIENTS]
+    return tuple(np.ascontiguousarray(c[which.ravel()]) for c in out)
 
 
 # the result --------------------------------------------------------------------------
@@ -269,5 +296,5 @@ def _dataset(base, data, coords, time, attrs):
 
 
 def _channels(base):
-    return msd_model.CHANNELS if isinstance(base, MSD) else ehsa_model.CHANNELS
+    return msd_model.CHANNELS if isinstance(base, MSD) else FULL_MODELS[type(base)][0].CHANNELS
 

@@ -20,7 +20,7 @@ from .batch import metric_names
 from .errors import ParameterError
 from .files import check_output
 
-MODELS = ("ehsa", "msd")
+MODELS = ("ehsa", "ema", "msd")
 
 
 def add_parsers(subparsers):
@@ -29,7 +29,7 @@ def add_parsers(subparsers):
 
     sub = subparsers.add_parser("sweep", help="a parameter sweep or a Monte Carlo over "
                                 "tolerances, metrics per run")
-    sub.add_argument("model", choices=MODELS, help="ehsa or msd")
+    sub.add_argument("model", choices=MODELS, help="ehsa, ema or msd")
     sub.add_argument("--params", metavar="FILE", help="TOML parameter file")
     sub.add_argument("--set", action="append", metavar="KEY=VALUE",
                      help="override a parameter, units allowed: --set GAP='1e5 mA/m'")

@@ -29,7 +29,7 @@ from .units import to_si
 
 SCALES = ("lin", "log")
 DISTRIBUTIONS = ("uniform", "normal")
-RUN_STEPS_PER_TASK = {"ehsa": 2e7, "msd": 1e9}  # ~1 s of one core per chunk
+RUN_STEPS_PER_TASK = {"ehsa": 1e7, "ema": 1e7, "msd": 3e8}  # ~1 s of one core per chunk
 OUTPUTS = {".nc", ".parquet", ".csv"}
 FIGURES = {".png", ".svg", ".pdf"}
 

@@ -106,7 +106,9 @@ def run_serial(G, h, u_right, u_left, stride, traj, final, metrics):
                metrics)
 
 
-@njit(cache=True)
+# "contract" lets a*b + c be one fused multiply-add (one rounding, not two): ~20% more
+# run-steps per second here; no other fast-math liberty is taken.
+@njit(cache=True, fastmath={"contract"})
 def _block(lo, hi, G, h, ur, ul, stride, traj, final, metrics):
     """Runs lo..hi-1 on the inputs ur, ul ((n+1, 3) each), all at one step at a time."""
     m = hi - lo
@@ -149,7 +151,7 @@ def _block(lo, hi, G, h, ur, ul, stride, traj, final, metrics):
         metrics[lo + i, 3] = overshoot(x[i], top[i], bottom[i])
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", fastmath={"contract"})
 def _advance(g, i, x, v, r0, r1, r2, l0, l1, l2, jump):
     """One exact step of run i: x[k+1] = Ad x[k] + B0 u[k] + B1 u[k+1], then the kick
     of a jump of the wall at the new sample."""
@@ -165,7 +167,7 @@ def _observe(k, x, top, bottom, peak, at):
     """Sample k folded into a run's extremes; scalars in and out, branch-free, so that
     the loop over the runs vectorises."""
     bigger = abs(x) > abs(peak)
-    return (x if x > top else top, x if x < bottom else bottom, x if bigger else peak,
+    return (max(top, x), min(bottom, x), x if bigger else peak,
             k if bigger else at)
 
 
