@@ -9,6 +9,7 @@ Amounts are SI floats or text with a unit (``"0.9 mm"``, ``"8 kN"``); a bare num
 SI. A command is a position [m], a load a force [N].
 """
 
+import functools
 import math
 import re
 from dataclasses import dataclass
@@ -321,9 +322,21 @@ def parse(spec, role="command"):
                           f"servotwin.step(9e-4) or a text {FORMS}")
     if not spec.strip():
         raise SignalError(f"{option}: empty signal; use {FORMS}")
+    if "csv:" in spec:
+        return _parse_text(spec, role)  # a file may change between calls: read it each time
+    return _parse_cached(spec, role)
+
+
+def _parse_text(spec, role):
+    option = f"--{role}"
     parts = [_parse_one(part.strip(), option) for part in _SPLIT.split(spec.strip())]
     signal = parts[0] if len(parts) == 1 else Sum(tuple(parts))
     return check_role(signal, role, option, spec)
+
+
+# Reading units costs pint about 1 ms per amount, more than a short run: a sweep or a
+# loop that passes the same text each time reads it once. Signals are frozen values.
+_parse_cached = functools.lru_cache(maxsize=256)(_parse_text)
 
 
 def _parse_one(text, option):

@@ -1,5 +1,6 @@
 """simulate(): a model, a command and a load in, a Result out."""
 
+import functools
 import math
 
 import numpy as np
@@ -101,8 +102,10 @@ def _full(module, p, t, dt, u_right, u_mid, u_left, every):
     return Result(p.MODEL, p, t[::every], channels, units, limits)
 
 
+@functools.lru_cache(maxsize=256)
 def fastest_modes(module, p):
-    """Eigenvalues of the full model linearised about rest, friction left out."""
+    """Eigenvalues of the full model linearised about rest, friction left out (kept per
+    parameter set: a sweep or a loop over commands asks again for the same set)."""
     P = p.replace(FSJ=0.0, FDJ=0.0).to_array()
     x0 = module.initial_state(p)
 

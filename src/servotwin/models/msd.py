@@ -12,8 +12,9 @@ the wall by Δy gives the damper Crel an impulse: v jumps by Crel·Δy/M.
 """
 
 import numpy as np
-import scipy.linalg
 from numba import njit
+
+from .expm import expm
 
 CHANNELS = (("y", "m", "wall position (command)"), ("F", "N", "external force (= -FR)"),
             ("x", "m", "mass position"), ("v", "m/s", "mass velocity"))
@@ -33,7 +34,7 @@ def discretise(a, b, dt):
     block[:n, :n] = a * dt
     block[:n, n:n + m] = b * dt
     block[n:n + m, n + m:] = np.eye(m)
-    e = scipy.linalg.expm(block)
+    e = expm(block)  # compiled: no BLAS threads, which stall on a busy machine
     b1 = e[:n, n + m:]
     return e[:n, :n], e[:n, n:n + m] - b1, b1
 

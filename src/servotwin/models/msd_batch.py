@@ -13,6 +13,8 @@ the metrics (METRICS), reduced as the run goes so that nothing per step is store
 import numpy as np
 from numba import njit, prange
 
+from .expm import expm
+
 COEFS = 17  # Ad (4), B0 (2x3), B1 (2x3), kick
 METRICS = ("final", "peak", "t_peak", "overshoot")
 BLOCK = 256  # runs per block: 17 coefficients, 2 states and 4 extremes in 47 kB (L1)
@@ -46,37 +48,6 @@ def coefficients(M, Kass, Krel, Crel, Cass, dt):
                 G[10 + 3 * row + j, r] = g1 * gains[j]
         G[16, r] = Crel[r] / M[r]
     return G
-
-
-@njit(cache=True)
-def expm(X):
-    """exp(X) of a small matrix: Taylor series of degree 18 on X / 2^s, |X / 2^s| <= 1/2,
-    squared s times (truncation error below 1e-22 relative)."""
-    n = X.shape[0]
-    norm = 0.0
-    for i in range(n):
-        norm = max(norm, np.sum(np.abs(X[i])))
-    s = max(0, int(np.ceil(np.log2(norm / 0.5)))) if norm > 0.5 else 0
-    Y = X / 2.0 ** s
-    E = np.eye(n) + Y
-    term = Y.copy()
-    for j in range(2, 19):
-        term = _matmul(term, Y) / j
-        E += term
-    for _ in range(s):
-        E = _matmul(E, E)
-    return E
-
-
-@njit(cache=True, inline="always")
-def _matmul(a, b):
-    n = a.shape[0]
-    c = np.zeros((n, n))
-    for i in range(n):
-        for k in range(n):
-            for j in range(n):
-                c[i, j] += a[i, k] * b[k, j]
-    return c
 
 
 @njit(cache=True, parallel=True)
