@@ -13,6 +13,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from servotwin import EHSA, MSD, ParameterError, evaluate, faults
+from servotwin import simulate as st_simulate
 from servotwin.cli import main
 from servotwin.monitor import Monitor, apparent, cusum_threshold
 
@@ -163,3 +164,17 @@ def test_cli_stream_names_the_bad_row(capsys, monkeypatch):
     monkeypatch.setattr("sys.stdin", io.StringIO("t,ComC,XJ\n0,0,0\n1e-4,0,0\n1e-4,0,0\n"))
     assert main(["monitor", "--stream", "--model", "msd"]) == 2
     assert "row 4" in capsys.readouterr().err
+
+
+def test_instant_steps_are_not_read_as_ramps():
+    """A nominal record of instant command steps on sample instants (a digital command,
+    updated at the samples) gives no alarm. Read as ramps over one sample, a 0.3 mm step
+    leaves a residual of ~0.8 % of the step (half a sample's travel at the peak rate),
+    which the CUSUM takes for a fault; held to the sample and then jumped, it leaves
+    only the lag the equivalent leaves out."""
+    p = EHSA.default()
+    r = st_simulate(p, "step:0.3mm@0.01+step:-0.3mm@0.05", t_end=0.1, every=10)
+    mon = Monitor.for_model(p, DT)
+    residual, flags = mon.replay(r["ComC"], r["XJ"])
+    assert not flags.any()
+    assert np.max(np.abs(residual)) < 0.4e-2 * 3e-4

@@ -4,9 +4,9 @@ and isolation (which fault was named).
 
 Commands stay inside the equivalence's validity region of the default EHSA: steps of
 at most STEP_MAX between levels within +-LEVEL_MAX, each reached by a ramp over
-RAMP_TIME (a flight computer's rate-limited step; the MSD predictor takes the sampled
-command as linear between samples, so an instant step would be seen half a sample
-early: instant steps at random times raise false alarms), plus a sine of at most
+RAMP_TIME (a flight computer's rate-limited step; the monitor reads an instant step on
+a sample instant as a jump there, but one between samples, at a random time, would be
+seen up to half a sample early and raise false alarms), plus a sine of at most
 SINE_MAX at 1-8 Hz. The error stays below 0.7 mm, short of the current limit
 CorM/GAP = 1 mm, and the spool below XSM. With `loaded`, every run also carries a
 random external load within +-LOAD_MAX, given to the monitor: FR/Krel adds at most

@@ -3,8 +3,13 @@
 Each sample k brings the command ComC_k [m], the measured position XJ_k [m] and, where
 it is known, the load FR_k [N]. The monitor steps the MSD with its exact discrete
 matrices (servotwin.models.msd.discretise), the command and load taken piecewise
-linear between samples (exact for what a sampled record can show), predicts
-XJ_k, and tests the residual r_k = XJ_k - prediction:
+linear between samples, predicts XJ_k, and tests the residual r_k = XJ_k - prediction.
+A command step is the exception: an increment faster than the servo can follow (twice
+its rate limit, equivalence.rate_limit) and more than JUMP times the one before is taken
+as a jump at the sample (the command held before it, as a step sampled on its edge is),
+not as a ramp over the interval, which would lead the true step by half a sample and
+leave a residual of about 1 % of the step. On the MSD itself (no rate limit) every
+increment is a ramp. The tests:
 
     threshold  |r_k| > c*sigma                    (a sudden large fault)
     CUSUM      g+ = max(0, g+ + r/sigma - k)      (a small persistent offset)
@@ -43,7 +48,7 @@ import scipy.optimize
 import scipy.stats
 from numba import njit
 
-from .equivalence import equivalent
+from .equivalence import equivalent, rate_limit
 from .errors import ParameterError
 from .models.msd import discretise, matrices
 
@@ -53,12 +58,30 @@ FLAGS = {THRESHOLD: "threshold", CUSUM_HIGH: "cusum_high", CUSUM_LOW: "cusum_low
 
 # Layout of the monitor's one float array: constants, then the running state.
 _CONST = ("a00", "a01", "a10", "a11", "px0", "px1", "qx0", "qx1", "pv0", "pv1", "qv0", "qv1",
-          "inv_sigma", "k", "h", "c", "eq_y", "eq_f")
-_STATE = ("x", "v", "y", "F", "gp", "gm", "started", "n", "alarm", "first")
+          "inv_sigma", "k", "h", "c", "eq_y", "eq_f", "crel_m", "jump")
+_STATE = ("x", "v", "y", "F", "gp", "gm", "started", "n", "alarm", "first", "dy")
 FIELDS = _CONST + _STATE
 _I = {name: j for j, name in enumerate(FIELDS)}
-X, V, Y, F, GP, GM, STARTED, N, ALARM, FIRST = (_I[n] for n in _STATE)
-EQ_Y, EQ_F = _I["eq_y"], _I["eq_f"]
+X, V, Y, F, GP, GM, STARTED, N, ALARM, FIRST, DY = (_I[n] for n in _STATE)
+EQ_Y, EQ_F, CREL_M, JUMP_STEP = _I["eq_y"], _I["eq_f"], _I["crel_m"], _I["jump"]
+# A fast increment larger than JUMP times the previous one is a step: a sine or a ramp
+# changes its increment by far less from one sample to the next.
+JUMP = 4.0
+JUMP_RATE = 2.0  # x the servo's rate limit: a command it cannot follow as a ramp
+
+
+@njit(cache=True, inline="always")
+def _predict(x, v, y0, y, f0, f, dprev, s):
+    """The MSD from the previous sample to this one: (x, v, increment of y)."""
+    d = y - y0
+    if abs(d) > s[19] and abs(d) > JUMP * abs(dprev):
+        # Held at y0 until the sample, then the jump: its rate is an impulse Crel*d on v.
+        xn = s[0] * x + s[1] * v + (s[4] + s[5]) * y0 + s[6] * f0 + s[7] * f
+        vn = s[2] * x + s[3] * v + (s[8] + s[9]) * y0 + s[10] * f0 + s[11] * f + s[18] * d
+    else:
+        xn = s[0] * x + s[1] * v + s[4] * y0 + s[5] * y + s[6] * f0 + s[7] * f
+        vn = s[2] * x + s[3] * v + s[8] * y0 + s[9] * y + s[10] * f0 + s[11] * f
+    return xn, vn, d
 
 
 @njit(cache=True, inline="always")
@@ -71,9 +94,7 @@ def _advance(s, y, z, f):
         s[V] = 0.0
         s[STARTED] = 1.0
     else:
-        x, v, y0, f0 = s[X], s[V], s[Y], s[F]
-        s[X] = s[0] * x + s[1] * v + s[4] * y0 + s[5] * y + s[6] * f0 + s[7] * f
-        s[V] = s[2] * x + s[3] * v + s[8] * y0 + s[9] * y + s[10] * f0 + s[11] * f
+        s[X], s[V], s[DY] = _predict(s[X], s[V], s[Y], y, s[F], f, s[DY], s)
     s[Y] = y
     s[F] = f
     r = z - s[X]
@@ -111,19 +132,15 @@ def _replay(s, y, z, f, residual, flags):
     if n > 0 and s[STARTED] == 0.0:
         residual[0], flags[0] = _advance(s, y[0], z[0], -f[0] if load else 0.0)
         start = 1
-    a00, a01, a10, a11 = s[0], s[1], s[2], s[3]
-    px0, px1, qx0, qx1, pv0, pv1, qv0, qv1 = s[4], s[5], s[6], s[7], s[8], s[9], s[10], s[11]
     inv, kk, h, c = s[12], s[13], s[14], s[15]
-    x, v, y0, f0, gp, gm = s[X], s[V], s[Y], s[F], s[GP], s[GM]
+    x, v, y0, f0, gp, gm, dy = s[X], s[V], s[Y], s[F], s[GP], s[GM], s[DY]
     alarm = int(s[ALARM])
     first = s[FIRST]
     count = s[N]
     for k in range(start, n):
         yk = y[k]
         fk = -f[k] if load else 0.0
-        xn = a00 * x + a01 * v + px0 * y0 + px1 * yk + qx0 * f0 + qx1 * fk
-        v = a10 * x + a11 * v + pv0 * y0 + pv1 * yk + qv0 * f0 + qv1 * fk
-        x = xn
+        x, v, dy = _predict(x, v, y0, yk, f0, fk, dy, s)
         y0 = yk
         f0 = fk
         r = z[k] - x
@@ -136,7 +153,7 @@ def _replay(s, y, z, f, residual, flags):
         if fl != 0 and alarm == 0:
             first = count + (k - start)
         alarm |= fl
-    s[X], s[V], s[Y], s[F], s[GP], s[GM] = x, v, y0, f0, gp, gm
+    s[X], s[V], s[Y], s[F], s[GP], s[GM], s[DY] = x, v, y0, f0, gp, gm, dy
     s[ALARM] = float(alarm)
     s[FIRST] = first
     s[N] = count + (n - start)
@@ -209,6 +226,8 @@ class Monitor:
         s[10], s[11] = b0[1, 2], b1[1, 2]
         stiffness = model.Kass + model.Krel
         s[EQ_Y], s[EQ_F] = model.Krel / stiffness, 1.0 / stiffness
+        s[CREL_M] = model.Crel / model.M
+        s[JUMP_STEP] = JUMP_RATE * rate_limit(params) * dt  # inf for the MSD: no jumps
         mon = cls(s, model, dt)
         mon.tune(sigma, false_alarm_rate, k)
         return mon
