@@ -85,8 +85,9 @@ def cmd_sweep(args):
     print(f"{base.MODEL}: {ds.sizes['run']} runs of {args.t_end:g} s in {seconds:.3g} s {where}")
     for name in metrics:
         v = ds[name].values
-        print(f"{name}: min {v.min():.6g}, median {np.median(v):.6g}, max {v.max():.6g} "
-              f"{ds[name].attrs.get('units', '')}")
+        unit = ds[name].attrs.get("units", "")
+        unit = "" if unit == "1" else f" {unit}"  # "1": a ratio, as CF writes it
+        print(f"{name}: min {v.min():.6g}, median {np.median(v):.6g}, max {v.max():.6g}{unit}")
 
 
 def _runs(args, base):

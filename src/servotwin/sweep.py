@@ -235,6 +235,7 @@ def figure(ds, metric, axes, path):
                               f"{', '.join(ds.data_vars)}")
     values = ds[metric].values
     unit = ds[metric].attrs.get("units", "")
+    unit = "-" if unit in ("1", "") else unit  # CF writes a ratio as "1"; a reader, as "-"
     fig, ax = plt.subplots(figsize=(6.4, 4.8))
     names = list(axes)
     if len(names) == 2:
