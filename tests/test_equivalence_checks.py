@@ -11,8 +11,10 @@ import pytest
 
 import servotwin as st
 
-CASES = {"ehsa": (st.EHSA.default(), "current"), "ema": (st.EMA.default().replace(L=0.0),
-                                                          "current")}
+CASES = {"ehsa": (st.EHSA.default(), "current"),
+         "ema": (st.EMA.default().replace(L=0.0), "current"),
+         # The inner current loop leaves the stall current at Uc/R: the same step limit.
+         "ema_current_loop": (st.EMA.default().replace(L=0.0, KI=1.0), "current")}
 
 
 @pytest.mark.parametrize("model", CASES)

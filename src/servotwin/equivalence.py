@@ -114,14 +114,15 @@ RULES = {EHSA: ehsa_to_msd, EMA: ema_to_msd}
 
 def linear_step(p):
     """The largest command step [m] that the controller passes without reaching a limit
-    (GAD = 0): EHSA the amplifier's CorM or the spool's XSM; EMA the drive's VSAT or,
-    into the stalled motor with L = 0, the current ISAT. A step beyond it saturates the
-    servo at its start, where the equivalent keeps growing linearly."""
+    (GAD = 0): EHSA the amplifier's CorM or the spool's XSM; EMA the drive's VSAT, which
+    the demand Uc = GAP·step meets as Uc·(R + KI)/R at the start (no current yet), or
+    the stall current Uc/R (with or without the current loop) against ISAT. A step beyond
+    it saturates the servo at its start, where the equivalent keeps growing linearly."""
     if p.GAP == 0:
         return math.inf
     if isinstance(p, EHSA):
         return min(p.CorM, p.XSM * p.KSF / p.GM) / p.GAP
-    return min(p.VSAT, p.ISAT * (p.R + p.KI)) / p.GAP
+    return min(p.VSAT * p.R / (p.R + p.KI), p.ISAT * p.R) / p.GAP
 
 
 def rate_limit(p):

@@ -16,9 +16,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import units
 from .csvfile import read_rows
 from .errors import InputFileError, SignalError
-from .units import WRONG_DIMENSION, in_unit, mismatch, quantity
 
 # What each role's amounts are measured in: (value, rate)
 ROLES = {"command": ("m", "m/s"), "load": ("N", "N/s")}
@@ -196,15 +196,13 @@ def _parse_amount(text, kinds, what):
         return float(text), None
     except ValueError:
         pass
-    q = quantity(text) if text else None
-    if q is None:
+    value, unit, problem = units.read(text, kinds)
+    if problem == units.UNREADABLE:
         raise SignalError(f"{what}: cannot read {text!r} as a number with a unit")
-    problems = [mismatch(q, unit) for unit in kinds]
-    for unit, problem in zip(kinds, problems):
-        if not problem:
-            return in_unit(text, q, unit), unit
-    problem = next((p for p in problems if p != WRONG_DIMENSION), "has the wrong unit")
-    raise SignalError(f"{what}: {text!r} {problem}; expected {' or '.join(kinds)}")
+    if problem:
+        problem = "has the wrong unit" if problem == units.WRONG_DIMENSION else problem
+        raise SignalError(f"{what}: {text!r} {problem}; expected {' or '.join(kinds)}")
+    return value, unit
 
 
 def _time(text, what):

@@ -90,13 +90,29 @@ def to_si(name, value, unit):
         # pint would read the decimal comma of "1,5 mA/m" as 15 mA/m.
         raise UnitError(f"{name}: {value!r} has a comma; give one value with a decimal "
                         f"point, in {unit or 'no unit'}")
-    q = quantity(text) if text else None
-    if q is None:
+    si, _, problem = read(text, (unit,))
+    if problem == UNREADABLE:
         raise UnitError(f"{name}: cannot read {value!r} as a quantity; give a value in {unit}")
-    problem = mismatch(q, unit)
     if problem:
         raise UnitError(f"{name}: {value!r} {problem}; give a value in {unit or 'no unit'}")
-    return in_unit(text, q, unit)
+    return si
+
+
+UNREADABLE = "cannot be read as a quantity"
+
+
+def read(text, kinds):
+    """`text` with a unit, in the first of the SI units `kinds` it fits:
+    (value, that unit, '') or, when it fits none, (nan, None, why): UNREADABLE, a
+    mixed-up angle, or WRONG_DIMENSION. Callers word the error for their own input."""
+    q = quantity(text) if text else None
+    if q is None:
+        return math.nan, None, UNREADABLE
+    problems = [mismatch(q, unit) for unit in kinds]
+    for unit, problem in zip(kinds, problems):
+        if not problem:
+            return in_unit(text, q, unit), unit, ""
+    return math.nan, None, next((p for p in problems if p != WRONG_DIMENSION), WRONG_DIMENSION)
 
 
 def in_unit(text, q, unit):
