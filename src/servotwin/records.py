@@ -14,10 +14,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import units
 from .csvfile import read_rows
 from .errors import InputFileError, UnitError
 from .files import write_table
-from .units import mismatch, quantity
 
 COLUMNS = {"t": "s", "ComC": "m", "XJ": "m", "FR": "N"}
 REQUIRED = ("t", "ComC", "XJ")
@@ -139,12 +139,12 @@ def _scale(col, unit, name):
     si = COLUMNS.get(col)
     if unit is None or si is None:
         return 1.0
-    q = quantity(f"1 {unit}")
-    problem = "cannot be read as a unit" if q is None else mismatch(q, si)
+    scale, _, problem = units.read(f"1 {unit}", (si,))
     if problem:
+        problem = "cannot be read as a unit" if problem == units.UNREADABLE else problem
         raise UnitError(f"{name}, row 1: column {col} unit [{unit}] {problem}; "
                         f"{col} is in {si}")
-    return float(q.to(si).magnitude)
+    return scale
 
 
 def _numbers(rows, width, name):
