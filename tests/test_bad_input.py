@@ -128,6 +128,8 @@ CLI_CASES = [
     ("dt-above-t-end", SIM + ["--dt", "0.1"], ["dt = 0.1 s", "t_end = 0.05 s"]),
     ("too-many-steps", SIM + ["--t-end", "1000", "--dt", "1e-6"], ["t_end/dt", "1000000000"]),
     ("unstable-dt", SIM + ["--dt", "2e-4"], ["dt = 0.0002 s", "unstable", "use dt <="]),
+    # RK4's amplification overflows to NaN here: still unstable, not a silent wrong run.
+    ("vanishing-TSV", setting("TSV=1e-300"), ["dt = 1e-05 s", "unstable", "1e+300 rad/s"]),
     ("every-zero", SIM + ["--every", "0"], ["--every", "'0'", ">= 1"]),
     ("every-fraction", SIM + ["--every", "1.5"], ["--every", "'1.5'", ">= 1"]),
     ("out-extension", SIM + ["--out", "{out}/run.txt"], ["--out", "run.txt", ".csv, .parquet"]),

@@ -138,6 +138,13 @@ def test_compiled_discretisation_is_scipys(m, kass, krel, crel, cass, dt):
     for got, want in ((G[:4], e[:2, :2].ravel()), (G[4:10], b0.ravel()), (G[10:16], b1.ravel())):
         # Both are scaling-and-squaring approximations: up to ~2^s eps apart.
         np.testing.assert_allclose(got, want, rtol=1e-10, atol=1e-13 * np.max(np.abs(want)))
+    # The single run's 8 x 8 first-order hold goes through the same compiled expm.
+    ad, b0, b1 = msd.discretise(a, b, dt)
+    full = np.zeros((8, 8))
+    full[:2, :2], full[:2, 2:5], full[2:5, 5:] = a * dt, b * dt, np.eye(3)
+    ref = scipy.linalg.expm(full)
+    for got, want in ((ad, ref[:2, :2]), (b1, ref[:2, 5:]), (b0, ref[:2, 2:5] - ref[:2, 5:])):
+        np.testing.assert_allclose(got, want, rtol=1e-10, atol=1e-13 * np.max(np.abs(want)))
 
 
 def test_each_run_gets_the_equivalent_of_its_own_set():
@@ -206,3 +213,13 @@ def test_bad_batches_are_refused(kwargs, error, words):
 def test_a_batch_is_of_one_model():
     with pytest.raises(ParameterError, match="one model"):
         simulate_batch([st.EHSA.default(), st.MSD()], command=STEP, t_end=T_END)
+
+
+def test_text_values_are_checked_against_the_base_set():
+    # FDJ <= FSJ holds against the base's FSJ = 300 N, not the default's FSJ = 0.
+    base = st.EHSA.default().replace(FSJ=300.0, FDJ=100.0)
+    ds = simulate_batch(base, vary={"FDJ": ["150 N", "0.2 kN"]}, command=STEP, t_end=0.002,
+                        keep="final")
+    assert list(ds.FDJ.values) == [150.0, 200.0]
+    with pytest.raises(st.ParameterError, match="FDJ"):
+        simulate_batch(base, vary={"FDJ": ["400 N"]}, command=STEP, t_end=0.002)

@@ -55,3 +55,10 @@ def test_default_ehsa_agrees_with_its_equivalent(name, bound):
     cmp = CASES[name].run("ehsa")
     assert cmp.max_rel_diff <= bound
     assert cmp.full.limits_reached == []
+
+
+def test_reference_refuses_a_run_that_reaches_a_stop():
+    # It has no ideal stops: reaching one must not give a wrong reference.
+    p = st.EHSA.default().replace(XJM=1e-3)
+    with pytest.raises(st.ParameterError, match="stop"):
+        reference.solve(p, st.step(5e-3), None, None, 0.02, rtol=1e-8)

@@ -28,8 +28,12 @@ def test_default_equivalent_is_the_default_ehsas(capsys):
 
 
 def test_default_back_emf_term_is_most_of_cass():
+    # The equivalent's Cass less the back-EMF damping is the passive 50 N*s/m; without
+    # the winding's resistance in the loop (KE = 0) only that passive part is left.
+    cass = st.equivalent(P).msd.Cass
+    assert cass - P.GM * P.KE / (P.R * P.TG**2) == pytest.approx(50.0, rel=1e-9)
+    assert st.equivalent(P.replace(KE=0.0)).msd.Cass == pytest.approx(50.0, rel=1e-12)
     assert P.GM * P.KE / (P.R * P.TG**2) == pytest.approx(320000.0, rel=1e-12)
-    assert P.CJ + P.CM / P.TG**2 == pytest.approx(50.0, rel=1e-12)
 
 
 @settings(max_examples=50, deadline=None)

@@ -131,15 +131,24 @@ def test_command_monte_carlo_to_parquet_carries_the_seed(tmp_path, capsys):
     (["ehsa", "--vary", "GAP=1:2:3", "--out", "x.txt"], ".nc"),
     (["ehsa", "--vary", "GAPP=1:2:3"], "GAP"),
     (["ehsa", "--tolerance", "AJ=2%", "--samples", "0"], "--samples"),
+    (["ehsa", "--tolerance", "friction=2%"], "switch"),
+    (["ehsa", "--vary", "friction=karnopp"], "switch"),
+    (["ehsa", "--vary", "GAP=1:2:2", "--vary", "TSV=1e-5:2e-5:2", "--vary", "CJ=1:2:2",
+      "--plot", "x.png"], "one or two"),
 ])
 def test_command_bad_input_is_one_line_and_exit_2(argv, words, capsys):
     code, _, err = _sweep(argv, capsys)
     assert code == 2 and words in err and len(err.strip().splitlines()) == 1
 
 
-def test_unwritable_outputs_fail_before_any_run(tmp_path):
+def test_unwritable_outputs_fail_before_any_run(tmp_path, capsys):
     with pytest.raises(OutputFileError):
         sweep.write(xr.Dataset(), tmp_path / "missing" / "s.nc")
+    # On the command line the output is refused before the runs: a huge Monte Carlo
+    # that did run first would not return here.
+    code, _, err = _sweep(["ehsa", "--tolerance", "AJ=2%", "--samples", "1000000000",
+                           "--out", str(tmp_path / "missing" / "s.nc")], capsys)
+    assert code == 2 and "missing" in err
 
 
 def test_command_sweeps_the_ema(capsys):

@@ -23,6 +23,7 @@ from .models import msd as msd_model
 from .params import EHSA, EMA, MSD
 from .params.base import ParamSet
 from .simulate import DEFAULT_DT, DEFAULT_T_END, fastest_modes, inputs, steps
+from .units import from_si, to_si
 
 KEEPS = ("trajectory", "final", "metrics")
 GUARDED_RUNS = 64  # above this many runs the step-size guard checks the extreme ones only
@@ -41,8 +42,9 @@ def simulate_batch(params, vary=None, command=None, load=None, t_end=DEFAULT_T_E
     keep: "trajectory" (every `every`-th sample), "final" (the channels at t_end) or
         "metrics" (final, peak, t_peak, overshoot and, for a full model, max_diff and
         max_rel_diff against its equivalent mass-spring-damper).
-    parallel: False runs on one thread with the GIL released, for callers that bring
-        their own parallelism (Dask workers).
+    parallel: False steps the runs on one thread with the GIL released, for callers that
+        bring their own parallelism (Dask workers); the MSD coefficients, computed once
+        per batch before the stepping, still use numba's threads.
     """
     if keep not in KEEPS:
         raise ParameterError(f"keep = {keep!r} is not allowed; use one of {', '.join(KEEPS)}")
@@ -132,15 +134,18 @@ def _si_array(cls, name, given):
     if all(isinstance(x, (int, float, np.integer, np.floating)) and not isinstance(x, bool)
            for x in items):
         v = items.astype(float)
-    else:
-        v = np.array([cls().replace(**{name: x}).as_dict()[name] for x in items])
+    else:  # text with units: read alone, the ranges and relations are checked below
+        v = np.array([to_si(name, x, spec.unit) if isinstance(x, str) else float(x)
+                      for x in items])
     bad = np.isnan(v) | (np.isinf(v) & ~((v > 0) & spec.allow_inf))
     bad |= (v <= spec.lo) if spec.lo_open else (v < spec.lo)
     bad |= (v > spec.hi) & ~np.isinf(v)
     if bad.any():
         first = v[np.argmax(bad)]
+        shown = spec.display or spec.unit
         raise ParameterError(f"vary {name}: {int(bad.sum())} value(s) outside the allowed "
-                             f"range, e.g. {first:g} {spec.unit}; use {spec.allowed()}")
+                             f"range, e.g. {from_si(first, spec.unit, shown):g} {shown}; "
+                             f"use {spec.allowed()}")
     return v
 
 

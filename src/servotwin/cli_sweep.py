@@ -110,6 +110,8 @@ def _runs(args, base):
         if name in axes:
             raise ParameterError(f"--vary {name}: given twice; give each axis once")
         axes[name] = sweep.axis(name, spec, cls)
+    if args.plot and len(axes) > 2:
+        raise ParameterError(f"--plot: a figure shows one or two --vary axes, not {len(axes)}")
     return axes, sweep.grid(axes), {"vary": "; ".join(args.vary)}
 
 

@@ -43,7 +43,10 @@ def check(eigenvalues, dt, model):
     if fastest == 0.0:
         return fastest
     suggested = ACCURATE / fastest
-    if np.any(np.abs(amplification(dt * lam)) > 1.0 + 1e-12):
+    with np.errstate(over="ignore", invalid="ignore"):
+        amp = np.abs(amplification(dt * lam))
+    # not (<=): an amplification that overflows to NaN (TSV = 1e-300 s) is unstable too.
+    if not np.all(amp <= 1.0 + 1e-12):
         raise StepSizeError(
             f"dt = {dt:g} s is unstable for the {model} model: its fastest mode is "
             f"{fastest:.4g} rad/s; use dt <= {suggested:.3g} s"

@@ -29,7 +29,8 @@ from .units import to_si
 
 SCALES = ("lin", "log")
 DISTRIBUTIONS = ("uniform", "normal")
-RUN_STEPS_PER_TASK = {"ehsa": 1e7, "ema": 1e7, "msd": 3e8}  # ~1 s of one core per chunk
+# Run-steps per chunk: about half a second of a core (EHSA 3.6e7 run-steps/s on 2 threads)
+RUN_STEPS_PER_TASK = {"ehsa": 1e7, "ema": 1e7, "msd": 3e8}
 OUTPUTS = {".nc", ".parquet", ".csv"}
 FIGURES = {".png", ".svg", ".pdf"}
 
@@ -38,7 +39,7 @@ FIGURES = {".png", ".svg", ".pdf"}
 def axis(name, spec, cls):
     """The values of one axis: ``START:STOP[:lin|log]:N`` or ``V1,V2,...``; values may
     carry units (``1e3 mA/m:1e5 mA/m:log:40``), a bare number is SI."""
-    cls.spec(name)  # an unknown name fails here, with suggestions
+    _numeric(cls, name, "--vary")
     if ":" not in spec:
         return np.array([_value(cls, name, item) for item in spec.split(",")])
     parts = spec.split(":")
@@ -59,6 +60,13 @@ def axis(name, spec, cls):
             raise ParameterError(f"--vary {name}={spec!r}: a log axis needs positive bounds")
         return np.geomspace(start, stop, count)
     return np.linspace(start, stop, count)
+
+
+def _numeric(cls, name, option):
+    """An unknown name fails (with suggestions), and so does a switch: it has no range."""
+    if cls.spec(name).choices is not None:
+        raise ParameterError(f"{option} {name}: a switch ({', '.join(map(str, cls.spec(name).choices))}) "
+                             f"has no range or tolerance; use --set {name}=...")
 
 
 def _value(cls, name, text):
@@ -95,7 +103,7 @@ def tolerance(name, spec, base):
     """``2%`` (of the nominal value), ``0.01 mm`` (absolute, units allowed), each
     optionally followed by ``:uniform`` or ``:normal``."""
     cls = type(base)
-    cls.spec(name)
+    _numeric(cls, name, "--tolerance")
     text, _, dist = spec.partition(":")
     dist = dist.strip().lower() or "uniform"
     if dist not in DISTRIBUTIONS:
@@ -141,21 +149,20 @@ def run(base, vary, command=None, load=None, t_end=DEFAULT_T_END, dt=DEFAULT_DT,
     if not isinstance(size, int) or size < 1:
         raise ParameterError(f"--chunk {size!r}: use a whole number >= 1")
     bounds = [(lo, min(runs, lo + size)) for lo in range(0, runs, size)]
-    jobs = [({k: v[lo:hi] for k, v in vary.items()}, lo) for lo, hi in bounds]
+    jobs = [{k: v[lo:hi] for k, v in vary.items()} for lo, hi in bounds]
     args = (command, load, t_end, dt, keep)
     if scheduler is None:
-        parts = [_chunk(base, part, *args, True) for part, _ in _bar(jobs, progress, runs)]
+        parts = [_chunk(base, part, *args, True) for part in _bar(jobs, progress, runs)]
     else:
         parts = _on_dask(scheduler, base, jobs, args, progress, runs)
     ds = xr.concat(parts, dim="run") if len(parts) > 1 else parts[0]
-    ds = ds.assign_coords(run=np.arange(runs))
-    ds.attrs.update(parts[0].attrs)
+    ds = ds.assign_coords(run=np.arange(runs))  # xr.concat keeps the first part's attrs
     ds.attrs.update(attrs or {})
     return ds
 
 
 def chunk_size(base, t_end, dt):
-    """Runs per chunk: about a second of one core."""
+    """Runs per chunk: about half a second of a core."""
     return max(1, int(RUN_STEPS_PER_TASK.get(base.MODEL, 2e7) // steps(t_end, dt)))
 
 
@@ -170,7 +177,7 @@ def _bar(jobs, progress, runs):
     bar = tqdm(total=runs, unit="run", desc="sweep", file=sys.stderr, disable=not progress)
     for job in jobs:
         yield job
-        bar.update(len(next(iter(job[0].values()))) if job[0] else 1)
+        bar.update(len(next(iter(job.values()))) if job else 1)
     bar.close()
 
 
@@ -192,7 +199,7 @@ def _on_dask(scheduler, base, jobs, args, progress, runs):
         raise ParameterError(f"--scheduler {scheduler!r}: use 'local' or tcp://HOST:PORT")
     try:
         futures = [client.submit(_chunk, base, part, *args, False, pure=False)
-                   for part, _ in jobs]
+                   for part in jobs]
         with tqdm(total=runs, unit="run", desc="sweep (dask)", file=sys.stderr,
                   disable=not progress) as bar:
             for future in as_completed(futures):

@@ -3,10 +3,6 @@ stick-slip friction and end stops. Plain SI floats in and out."""
 
 from numba import njit
 
-# Friction modes of the Borello four-case algorithm.
-MOVING = 0
-STUCK = 1
-
 
 @njit(cache=True, inline="always")
 def clip(x, limit):

@@ -14,8 +14,9 @@ Outputs (one row per sample):
     XJ [m], DXJ [m/s], FR [N]
 
 Each step is a classical Runge-Kutta 4 step. The nonlinearities act inside it: the
-current and pressure limits as saturations, the spool limit switch and the end stops as
-saturating integrators, stick-slip friction by Karnopp's law inside the rates or by the
+current and pressure limits as saturations, the first-order spool (and the compressible
+pressure) as saturating integrators; after the step the second-order spool's limit and
+the end stops act as ideal stops (components.end_stop); stick-slip friction by Karnopp's law inside the rates or by the
 four-case (Borello) algorithm deciding at each step whether the surface sticks.
 """
 
@@ -45,8 +46,8 @@ GQ, GP, PSR, CLK, COMPRESSIBLE, BE, VJ = (_i[n] for n in ("GQ", "GP", "PSR", "CL
 AJ, MJ, CJ, Kaer, XJM, FSJ, FDJ, FRICTION, DV = (_i[n] for n in ("AJ", "MJ", "CJ", "Kaer",
                                                                  "XJM", "FSJ", "FDJ", "friction",
                                                                  "DV"))
-KARNOPP = 1.0  # position of "karnopp" among the friction choices
-SECOND_ORDER = 1.0  # position of 2 among the valve_order choices
+KARNOPP = float(EHSA.spec("friction").choices.index("karnopp"))  # as to_array codes it
+SECOND_ORDER = float(EHSA.spec("valve_order").choices.index(2))
 
 
 # What the kernels read of a parameter set: a tuple of plain floats, held in registers

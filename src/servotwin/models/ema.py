@@ -63,7 +63,7 @@ R, L, KE, GM, ISAT, JM, CM = (_i[n] for n in ("R", "L", "KE", "GM", "ISAT", "JM"
 TG, KT, CT, BL = (_i[n] for n in ("TG", "KT", "CT", "BL"))
 MJ, CJ, Kaer, XJM, FSJ, FDJ, FRICTION, DV = (_i[n] for n in ("MJ", "CJ", "Kaer", "XJM", "FSJ",
                                                              "FDJ", "friction", "DV"))
-KARNOPP = 1.0  # position of "karnopp" among the friction choices
+KARNOPP = float(EMA.spec("friction").choices.index("karnopp"))  # as to_array codes it
 
 # The kernels read these products and reciprocals of the parameters, computed once per
 # run, so that the rates divide nowhere: a division sits on the step's critical path.

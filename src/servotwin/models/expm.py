@@ -1,9 +1,10 @@
 """The matrix exponential of a small matrix, compiled.
 
-The exact discretisations (the MSD's first-order hold, per run in a batch) need exp of
-an 8 x 8 matrix. scipy.linalg.expm gives it in ~20 us on an idle machine but goes through
-multithreaded BLAS, which stalls for milliseconds when the cores are busy; this one does
-not (tested against scipy in tests/test_batch.py).
+The exact discretisations need exp of a small block: 8 x 8 for a single MSD's
+first-order hold (msd.discretise), 4 x 4 per run in a batch (msd_batch.coefficients).
+scipy.linalg.expm gives it in ~20 us on an idle machine but goes through multithreaded
+BLAS, which stalls for milliseconds when the cores are busy; this one does not (both
+uses tested against scipy in tests/test_batch.py).
 """
 
 import numpy as np

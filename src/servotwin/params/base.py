@@ -128,8 +128,8 @@ class ParamSet:
 
         A switch is stored as the position of its value among its choices.
         """
-        return np.array([_code(getattr(self, n), self.spec(n)) for n in self.names()],
-                        dtype=np.float64)
+        return np.array([_code(getattr(self, f.name), _spec(f))
+                         for f in dataclasses.fields(self)], dtype=np.float64)
 
     # files --------------------------------------------------------------------------
     @classmethod

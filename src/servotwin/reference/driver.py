@@ -44,7 +44,8 @@ def integrate(rates, y0, t_eval, rtol, atol, method, stops=()):
 
     `stops` are ideal stops (state index, limit, index of its rate): a solve that hits
     one ends there and restarts on the stop with the rate into it lost, as the kernels'
-    ideal stops do.
+    ideal stops do. A state that then stays pushed into its stop (a constrained phase,
+    not an impact) is refused: the restart would end again at once.
     """
     events = [_event(index, limit) for index, limit, _ in stops]
     y, t0, t1 = np.array(y0, dtype=float), 0.0, float(t_eval[-1])
@@ -54,6 +55,10 @@ def integrate(rates, y0, t_eval, rtol, atol, method, stops=()):
                         events=events or None, dense_output=True)
         if not sol.success:
             raise RuntimeError(f"reference solve failed: {sol.message}")
+        if sol.status == 1 and sol.t[-1] <= t0:
+            index = next(stops[k][0] for k, times in enumerate(sol.t_events) if len(times))
+            raise ParameterError(f"state {index} rests on its stop from t = {t0:.6g} s, which "
+                                 "the reference solve does not model (impacts only)")
         inside = (t_eval >= t0) & (t_eval <= sol.t[-1])
         out[:, inside] = sol.sol(t_eval[inside])
         if sol.status != 1:
