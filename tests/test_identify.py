@@ -113,3 +113,35 @@ def test_cli_identify_json(tmp_path, capsys):
         assert lo <= out[name] <= hi
     assert out["M_fixed"] is True  # no load in the record: M is held
     assert out["Krel"] == pytest.approx(FORMULA.Krel, rel=0.05)
+
+
+def test_krel_from_a_record_of_instant_steps():
+    """A digital command's steps, on the samples: the fit runs the predictor the monitor
+    runs (a step is a jump at its sample), so it recovers the formula's Krel and Cass.
+    Read as one-sample ramps the same record gives Krel 7 % low."""
+    rec = simulate(P, "step:0.3mm@0.01+step:-0.3mm@0.05", t_end=0.1, every=10)
+    record = Record(rec.t, rec["ComC"], rec["XJ"])
+    fit = identify.fit_msd(record, prior=P)
+    for name in ("Krel", "Cass"):
+        assert fit.values[name] == pytest.approx(getattr(FORMULA, name), rel=0.01)
+
+
+def test_a_record_that_excites_nothing_is_refused():
+    t = np.arange(200) * 1e-4
+    with pytest.raises(ParameterError, match="excites nothing"):
+        identify.fit_msd(Record(t, np.zeros_like(t), np.zeros_like(t)), prior=P)
+    with pytest.raises(ParameterError, match="samples for"):
+        identify.fit_msd(Record(t[:3], np.array([0.0, 1e-4, 1e-4]), np.zeros(3)), prior=P)
+
+
+def test_an_ema_change_points_to_an_ema_fault():
+    """diagnose reads the fault catalogue of the model at hand: a fall of the EMA's
+    torque constant is a winding short, not the EHSA's torque-motor fault."""
+    from servotwin import EMA
+
+    nominal = EMA.default()
+    fit = identify.Fit({"GM": 0.8 * nominal.GM}, {"GM": 0.01 * nominal.GM}, {}, 1e-7, 1000,
+                       999)
+    assert identify.diagnose(fit, nominal)[0] == "winding_short"
+    assert set(identify.signatures(nominal).values()) <= {
+        (name, s) for name in faults.faults_for("ema") for s in (-1, 1)}

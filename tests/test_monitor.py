@@ -178,3 +178,8 @@ def test_instant_steps_are_not_read_as_ramps():
     residual, flags = mon.replay(r["ComC"], r["XJ"])
     assert not flags.any()
     assert np.max(np.abs(residual)) < 0.4e-2 * 3e-4
+
+
+def test_a_false_alarm_rate_the_cusum_cannot_give_is_refused():
+    with pytest.raises(ParameterError, match="false_alarm_rate"):
+        Monitor.for_model(MSD0, DT, false_alarm_rate=1e5)

@@ -64,6 +64,9 @@ def test_load_is_optional(tmp_path):
      ["row 4", "not all numbers"]),
     (_csv(GOOD[:2] + [(2e-4, 0.0)] + GOOD[3:]), InputFileError, ["row 4", "2 values"]),
     ("", InputFileError, ["empty"]),
+    # A unit on a column the reader does not convert would be dropped without a word.
+    (_csv([(*r, 1.0) for r in GOOD], "t,ComC,XJ,FR,XS [mm]"), UnitError,
+     ["row 1", "XS [mm]", "SI"]),
 ])
 def test_malformed_records_name_the_row(tmp_path, text, error, words):
     with pytest.raises(error) as info:

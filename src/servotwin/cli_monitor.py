@@ -11,13 +11,12 @@
 """
 
 import csv
-import json
 import math
 import sys
 
 from .cli import _count, _Parser, load_params, progress
 from .errors import InputFileError
-from .files import check_output
+from .files import check_output, json_text
 
 DEFAULT_FALSE_ALARM_RATE = 1e-4  # [1/s]
 
@@ -129,7 +128,7 @@ def cmd_monitor(args):
                "alarm": mon.alarm, "first_alarm_t": None if first is None else
                float(rec.t[first]), "load_known": rec.FR is not None}
     if args.json:
-        print(json.dumps(summary, indent=2))
+        print(json_text(summary))
         return
     when = "no alarm" if first is None else (f"first alarm at t = {rec.t[first]:.6g} s "
                                              f"({', '.join(mon.alarm)})")
@@ -188,7 +187,7 @@ def cmd_identify(args):
     fit = fit_msd(rec, prior=load_params(args))
     out = fit.to_dict()
     if args.json:
-        print(json.dumps(out, indent=2))
+        print(json_text(out))
         return
     units = {"M": "kg", "Kass": "N/m", "Krel": "N/m", "Crel": "N*s/m", "Cass": "N*s/m"}
     for name in COEFFICIENTS:

@@ -22,7 +22,7 @@ import numpy as np
 
 from . import faults
 from .errors import OutputFileError
-from .files import atomic_path, write_table, write_text
+from .files import write_table, write_text
 from .identify import isolate
 from .monitor import Monitor
 from .signals import Ramp, Sine, Sum
@@ -192,10 +192,9 @@ def _fault_row(params, mon, fault, t_fault, seed, trials, with_isolation, loaded
 
 def plot(evaluation, path):
     """Detection delay per fault (bars), isolation marked; written whole or not at all."""
-    import matplotlib
-
-    matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
+    from .plots import finish
 
     rows = evaluation.rows
     fig, ax = plt.subplots(figsize=(8, 3.8))
@@ -212,10 +211,7 @@ def plot(evaluation, path):
                  fontsize=9)
     ax.legend(fontsize=8)
     ax.grid(True, axis="y", alpha=0.3)
-    fig.tight_layout()
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=110, format="png")
-    plt.close(fig)
+    finish(fig, path)
 
 
 def check_folder(folder):

@@ -205,7 +205,7 @@ def amplitude(text):
 def plot_bode(fr, path=None):
     """Gain [dB] and phase [deg] against frequency [Hz], every curve on one figure, the
     bandwidths in the legend."""
-    from .plots import _finish, plt
+    from .plots import finish, plt
 
     fig, (mag, pha) = plt.subplots(2, 1, sharex=True, figsize=(7, 6))
     for c in fr.curves:
@@ -224,4 +224,4 @@ def plot_bode(fr, path=None):
         ax.grid(True, which="both", alpha=0.3)
     mag.legend(loc="lower left", fontsize=7)
     fig.suptitle(f"{fr.params.MODEL.upper()}: frequency response of the position")
-    return _finish(fig, path)
+    return finish(fig, path)

@@ -94,6 +94,9 @@ def fit_msd(record, prior=None, fit=None, fixed=None):
     if unknown:
         raise ParameterError(f"fit_msd: unknown coefficient(s) {', '.join(unknown)}; "
                              f"use {', '.join(COEFFICIENTS)}")
+    if np.ptp(record.ComC) == 0 and not _load_known(record):
+        raise ParameterError("fit_msd: the command is constant and no load is known: the "
+                             "record excites nothing to identify")
     base = start.replace(**fixed)
     scales = np.array([_scale(base, n) for n in fit])
     y, z = record.ComC, record.XJ
@@ -102,7 +105,9 @@ def fit_msd(record, prior=None, fit=None, fixed=None):
     def residual(theta):
         values = dict(zip(fit, theta[:-1] * scales))
         p = base.replace(**values)
-        mon = Monitor.for_model(p, record.dt)
+        # The predictor the monitor runs beside the servo: the prior's rate limit tells
+        # a command step (a jump at the sample) from a ramp, as it does on line.
+        mon = Monitor.for_model(prior if prior is not None else p, record.dt, msd=p)
         x0 = theta[-1] * 1e-3
         mon.start(x0, 0.0, y[0], f[0])
         r, _ = mon.replay(y[1:], z[1:], f[1:])
@@ -124,7 +129,9 @@ def _scale(p, name):
 
 def _fit_result(sol, names, scales, fixed, n, extra=1):
     p = len(names) + extra
-    dof = max(n - p, 1)
+    if n <= p:
+        raise ParameterError(f"fit: {n} samples for {p} unknowns; give a longer record")
+    dof = n - p
     s2 = float(sol.fun @ sol.fun) / dof
     jac = sol.jac
     cov = np.linalg.pinv(jac.T @ jac) * s2
@@ -136,11 +143,22 @@ def _fit_result(sol, names, scales, fixed, n, extra=1):
 
 # ---- physical parameters of a full model ----------------------------------------------
 
-# Which change of which parameter points to which fault, and the sign of the change.
-SIGNATURES = {"CLK": ("leakage", +1), "FDJ": ("friction", +1), "FSJ": ("friction", +1),
-              "GQ": ("valve_gain", -1), "GP": ("valve_gain", -1), "GM": ("torque_motor", -1),
-              "PSR": ("supply", -1), "TSV": ("spool_jam", +1), "CJ": ("friction", +1),
-              "R": ("winding_short", -1), "KE": ("winding_short", -1), "BL": ("backlash", +1)}
+def signatures(nominal):
+    """{parameter: (fault, sign of the change it makes)} for the faults of `nominal`'s
+    model, read from the fault catalogue; a parameter two faults change (GQ: valve gain
+    and supply) points to the first in the catalogue."""
+    from . import faults
+
+    out = {}
+    for name, f in faults.faults_for(nominal.MODEL).items():
+        if f.kind != "param":
+            continue
+        faulty = f.apply(nominal, 1.0)
+        for par in f.acts_on:
+            change = getattr(faulty, par) - getattr(nominal, par)
+            if change != 0:
+                out.setdefault(par, (name, int(np.sign(change))))
+    return out
 
 
 def fit_physical(record, nominal, names=("CLK", "GQ", "FDJ"), dt=1e-5):
@@ -212,8 +230,9 @@ def diagnose(fit, nominal, significance=3.0):
         se = fit.stderr[name] or math.inf
         scores[name] = (value - getattr(nominal, name)) / se
     best, best_score = None, significance
+    table = signatures(nominal)
     for name, score in scores.items():
-        fault, sign = SIGNATURES.get(name, (None, 0))
+        fault, sign = table.get(name, (None, 0))
         if fault is not None and sign * score > best_score:
             best, best_score = fault, sign * score
     return best, scores

@@ -64,6 +64,7 @@ FIELDS = _CONST + _STATE
 _I = {name: j for j, name in enumerate(FIELDS)}
 X, V, Y, F, GP, GM, STARTED, N, ALARM, FIRST, DY = (_I[n] for n in _STATE)
 EQ_Y, EQ_F, CREL_M, JUMP_STEP = _I["eq_y"], _I["eq_f"], _I["crel_m"], _I["jump"]
+INV_SIGMA, K_REF, H, C = _I["inv_sigma"], _I["k"], _I["h"], _I["c"]
 # A fast increment larger than JUMP times the previous one is a step: a sine or a ramp
 # changes its increment by far less from one sample to the next.
 JUMP = 4.0
@@ -74,10 +75,10 @@ JUMP_RATE = 2.0  # x the servo's rate limit: a command it cannot follow as a ram
 def _predict(x, v, y0, y, f0, f, dprev, s):
     """The MSD from the previous sample to this one: (x, v, increment of y)."""
     d = y - y0
-    if abs(d) > s[19] and abs(d) > JUMP * abs(dprev):
+    if abs(d) > s[JUMP_STEP] and abs(d) > JUMP * abs(dprev):
         # Held at y0 until the sample, then the jump: its rate is an impulse Crel*d on v.
         xn = s[0] * x + s[1] * v + (s[4] + s[5]) * y0 + s[6] * f0 + s[7] * f
-        vn = s[2] * x + s[3] * v + (s[8] + s[9]) * y0 + s[10] * f0 + s[11] * f + s[18] * d
+        vn = s[2] * x + s[3] * v + (s[8] + s[9]) * y0 + s[10] * f0 + s[11] * f + s[CREL_M] * d
     else:
         xn = s[0] * x + s[1] * v + s[4] * y0 + s[5] * y + s[6] * f0 + s[7] * f
         vn = s[2] * x + s[3] * v + s[8] * y0 + s[9] * y + s[10] * f0 + s[11] * f
@@ -98,17 +99,17 @@ def _advance(s, y, z, f):
     s[Y] = y
     s[F] = f
     r = z - s[X]
-    u = r * s[12]
-    gp = max(0.0, s[GP] + u - s[13])
-    gm = max(0.0, s[GM] - u - s[13])
+    u = r * s[INV_SIGMA]
+    gp = max(0.0, s[GP] + u - s[K_REF])
+    gm = max(0.0, s[GM] - u - s[K_REF])
     s[GP] = gp
     s[GM] = gm
     flags = 0
-    if abs(u) > s[15]:
+    if abs(u) > s[C]:
         flags |= 1
-    if gp > s[14]:
+    if gp > s[H]:
         flags |= 2
-    if gm > s[14]:
+    if gm > s[H]:
         flags |= 4
     if flags != 0 and s[ALARM] == 0.0:
         s[FIRST] = s[N]
@@ -132,7 +133,7 @@ def _replay(s, y, z, f, residual, flags):
     if n > 0 and s[STARTED] == 0.0:
         residual[0], flags[0] = _advance(s, y[0], z[0], -f[0] if load else 0.0)
         start = 1
-    inv, kk, h, c = s[12], s[13], s[14], s[15]
+    inv, kk, h, c = s[INV_SIGMA], s[K_REF], s[H], s[C]
     x, v, y0, f0, gp, gm, dy = s[X], s[V], s[Y], s[F], s[GP], s[GM], s[DY]
     alarm = int(s[ALARM])
     first = s[FIRST]
@@ -167,6 +168,10 @@ def cusum_threshold(k, arl):
         b = h + 1.166
         return (math.exp(2 * k * b) - 2 * k * b - 1) / (2 * k * k)
 
+    if arl <= arl_of(0.0):
+        raise ParameterError(f"monitor false_alarm_rate gives {arl:.3g} samples between "
+                             f"alarms, fewer than the CUSUM gives at h = 0 "
+                             f"({arl_of(0.0):.3g}): lower the rate or sample faster")
     return scipy.optimize.brentq(lambda h: math.log(arl_of(h)) - math.log(arl), 0.0,
                                  200.0 / k)
 
@@ -237,10 +242,10 @@ class Monitor:
         a third of the rate to each of the threshold and the two CUSUM sides."""
         per_sample = false_alarm_rate * self.dt / 3.0
         s = self._s
-        s[_I["inv_sigma"]] = 1.0 / sigma
-        s[_I["k"]] = k
-        s[_I["c"]] = _gauss_threshold(per_sample / 2.0)
-        s[_I["h"]] = cusum_threshold(k, 1.0 / per_sample)
+        s[INV_SIGMA] = 1.0 / sigma
+        s[K_REF] = k
+        s[C] = _gauss_threshold(per_sample / 2.0)
+        s[H] = cusum_threshold(k, 1.0 / per_sample)
         self.sigma = sigma
         self.false_alarm_rate = false_alarm_rate
 
@@ -253,7 +258,7 @@ class Monitor:
             r, _ = trial.replay(rec.ComC, rec.XJ, rec.FR)
             rms.append(float(np.sqrt(np.mean(r**2))))
         self.tune(margin * max(rms), false_alarm_rate or self.false_alarm_rate,
-                  k or float(self._s[_I["k"]]))
+                  k or float(self._s[K_REF]))
         return self.sigma
 
     # running --------------------------------------------------------------------------
@@ -300,15 +305,11 @@ class Monitor:
         """The sample index of the first alarm, or None."""
         return int(self._s[FIRST]) if self._s[ALARM] else None
 
-    @property
-    def prediction(self):
-        return float(self._s[X])
-
     def detector(self):
         """The detector state: CUSUM sums, their threshold, the threshold test."""
         s = self._s
-        return {"cusum_high": float(s[GP]), "cusum_low": float(s[GM]), "h": float(s[_I["h"]]),
-                "c": float(s[_I["c"]]), "sigma": self.sigma, "alarm": self.alarm,
+        return {"cusum_high": float(s[GP]), "cusum_low": float(s[GM]), "h": float(s[H]),
+                "c": float(s[C]), "sigma": self.sigma, "alarm": self.alarm,
                 "first_alarm": self.first_alarm}
 
     def state(self):

@@ -37,7 +37,7 @@ def plot_result(result, path=None, channels=None):
         ax.legend(loc="best", fontsize=8)
     axes[-1, 0].set_xlabel("t [ms]")
     fig.suptitle(f"{result.model.upper()} response")
-    return _finish(fig, path)
+    return finish(fig, path)
 
 
 def plot_comparison(cmp, path=None, title=None):
@@ -66,10 +66,11 @@ def plot_comparison(cmp, path=None, title=None):
     axes[-1].set_xlabel("t [ms]")
     fig.suptitle(title or f"{full.model.upper()} against its equivalent mass-spring-damper",
                  fontsize=11)
-    return _finish(fig, path)
+    return finish(fig, path)
 
 
-def _finish(fig, path):
+def finish(fig, path):
+    """Lay out `fig`; with a path, write it whole or not at all and close it."""
     fig.tight_layout()
     if path is None:
         return fig

@@ -137,8 +137,11 @@ def _header(head, name):
 
 def _scale(col, unit, name):
     si = COLUMNS.get(col)
-    if unit is None or si is None:
+    if unit is None:
         return 1.0
+    if si is None:
+        raise UnitError(f"{name}, row 1: column {col} [{unit}]: units are read for "
+                        f"{', '.join(COLUMNS)} only; give {col} in SI without a unit")
     scale, _, problem = units.read(f"1 {unit}", (si,))
     if problem:
         problem = "cannot be read as a unit" if problem == units.UNREADABLE else problem
@@ -148,6 +151,13 @@ def _scale(col, unit, name):
 
 
 def _numbers(rows, width, name):
+    try:  # the whole table at once; a row that is not `width` numbers falls through
+        data = np.array([row for _, row in rows], dtype=float)
+        if data.shape == (len(rows), width):
+            return data
+    except ValueError:
+        pass
+    # Row by row, to name the row at fault (and read empty cells as NaN runs).
     data = np.empty((len(rows), width))
     for i, (number, row) in enumerate(rows):
         data[i] = parse_row(row, width, name, number)

@@ -231,10 +231,7 @@ def write(ds, path):
 def figure(ds, metric, axes, path):
     """A heat-map of `metric` over two sweep axes, a line over one, or (no axes: Monte
     Carlo) its histogram; written whole or not at all."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from .plots import finish, plt
 
     check_output(path, FIGURES, "--plot")
     if metric not in ds.data_vars:
@@ -266,10 +263,7 @@ def figure(ds, metric, axes, path):
         ax.set_title(f"{len(values)} runs" + (f", seed {seed}" if seed is not None else ""))
     ax.grid(True, alpha=0.3)
     fig.suptitle(f"{ds.attrs['model'].upper()}: {metric}")
-    fig.tight_layout()
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=110, format=os.path.splitext(path)[1][1:])
-    plt.close(fig)
+    finish(fig, path)
 
 
 def _log_axes(ax, rows, cols):

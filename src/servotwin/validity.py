@@ -284,7 +284,7 @@ def plot_map(m, path=None):
     """Heat map of max_rel_diff [%] (log colour scale) with the 1 % and 5 % contours."""
     from matplotlib.colors import LogNorm
 
-    from .plots import _finish, plt
+    from .plots import finish, plt
 
     fig, ax = plt.subplots(figsize=(7, 5))
     factor_x, unit_x = SHOWN.get(m.x.unit, (1.0, m.x.unit))
@@ -304,7 +304,7 @@ def plot_map(m, path=None):
     ax.set_ylabel(f"{m.y.name} [{unit_y}]")
     ax.set_title(f"{m.params.MODEL.upper()}: validity of the equivalent MSD\n"
                  f"{boundary_text(m, THRESHOLDS[0])}", fontsize=8, wrap=True)
-    return _finish(fig, path)
+    return finish(fig, path)
 
 
 def write(m, out):
