@@ -182,3 +182,9 @@ def test_cli_bad_targets_exit_2_with_one_line(capsys):
     assert main(["design", "msd", "--wn", "1500", "--zeta", "0.7"]) == 2
     assert main(["design", "ehsa", "--wn", "fast", "--zeta", "0.7"]) == 2
     assert "--wn" in capsys.readouterr().err
+
+
+def test_a_damping_whose_check_run_would_not_fit_is_refused():
+    # zeta = 1e4 at 500 rad/s: the slow pole is ~0.025 rad/s, a check run of minutes.
+    with pytest.raises(st.ParameterError, match="less damping"):
+        design.design(st.EHSA.default(), wn=500.0, zeta=1e4)

@@ -10,7 +10,7 @@ import pytest
 import servotwin as st
 from servotwin import freqresp, linear
 from servotwin.cli import main
-from servotwin.metrics import rate_limit
+from servotwin.equivalence import rate_limit
 from servotwin.params import EMA
 
 MODELS = [st.EHSA, EMA]
@@ -34,6 +34,17 @@ def test_msd_bandwidths_are_the_second_order_ones(zeta_target):
 
 def test_crossing_never_reached_is_nan():
     assert math.isnan(freqresp.crossing(np.array([1.0, 2.0]), np.array([0.0, -1.0]), -3.0))
+    # Below the level from the first sample: not bracketed, so not a bandwidth either.
+    assert math.isnan(freqresp.crossing(np.array([1.0, 2.0]), np.array([-4.0, -5.0]), -3.0))
+
+
+def test_heavily_damped_bandwidth_is_inside_the_default_band():
+    """zeta = 50: the -3 dB point, near Krel/Cass, lies far below wn/50; the default
+    band must reach down to it and the bandwidth be the second-order one."""
+    wn, zeta = 500.0, 50.0
+    p = st.MSD(M=200.0, Krel=200.0 * wn**2, Cass=2 * zeta * wn * 200.0)
+    curve = freqresp.linear_curves(p, np.geomspace(*freqresp.default_band(p), 4000))[0]
+    assert curve.bandwidth_3db == pytest.approx(second_order_bandwidth(wn, zeta), rel=1e-3)
 
 
 def _linear(p, w):
@@ -131,6 +142,8 @@ def test_cli_prints_bandwidths_and_writes_the_figure(tmp_path, capsys):
     (["freqresp", "ehsa", "--amplitudes=-1mm"], "positive"),
     (["freqresp", "ehsa", "--amplitudes", "2 kN"], "wrong unit"),
     (["freqresp", "ehsa", "--out", "bode.txt"], "--out"),
+    (["freqresp", "msd", "--amplitudes", "1mm"], "full model"),
+    (["freqresp", "ehsa", "--amplitudes", ","], "at least one"),
 ])
 def test_cli_bad_input_exits_2_with_one_line(argv, match, capsys):
     assert main(argv) == 2

@@ -5,7 +5,7 @@
 
 import math
 
-from .cli import PLOT_FORMATS, _add_params, load_params
+from .cli import PLOT_FORMATS, _add_params, _count, load_params
 from .errors import ParameterError
 from .files import check_output, json_text
 from .units import to_si
@@ -53,7 +53,8 @@ def add_parsers(subs):
     va.add_argument("--x", metavar="NAME:LO:HI[:N]",
                     help="x axis: amplitude, slope, load or a parameter (default: amplitude)")
     va.add_argument("--y", metavar="NAME:LO:HI[:N]", help="y axis (default: TSV, or L)")
-    va.add_argument("--n", type=int, default=40, help="points per default axis (default 40)")
+    va.add_argument("--n", type=_count, default=40,
+                    help="points per axis when NAME:LO:HI gives no N (default 40)")
     va.add_argument("--out", default="servotwin-validity", metavar="DIR",
                     help="folder for validity.png, validity.csv, boundary.txt")
     va.set_defaults(func=cmd_validity)
@@ -80,6 +81,9 @@ def cmd_freqresp(args):
     if args.out:
         check_output(args.out, PLOT_FORMATS, "--out")
     p = load_params(args)
+    if args.amplitudes is not None and (not args.amplitudes or p.MODEL == "msd"):
+        raise ParameterError("--amplitudes: the measured sweeps need a full model (ehsa, "
+                             "ema) and at least one amplitude")
     amplitudes = [freqresp.amplitude(a) for a in args.amplitudes] if args.amplitudes else None
     fr = freqresp.analyse(p, amplitudes)
     if args.out:

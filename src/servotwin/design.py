@@ -28,15 +28,15 @@ import numpy as np
 
 from . import signals
 from .compare import compare
-from .equivalence import equivalent
+from .equivalence import equivalent, rate_limit
 from .errors import ParameterError
 from .linear import accurate_dt
-from .metrics import of_result, rate_limit
-from .simulate import DEFAULT_T_END, FULL_MODELS
+from .metrics import of_result
+from .simulate import DEFAULT_T_END, FULL_MODELS, MAX_STEPS
 
 DAMPING = ("GAS", "GAD")
 CHECK_STEP = 9e-4  # [m] the paper's step case
-FOLLOW = 0.01  # max_rel_diff beyond which the full model is said not to follow [-]
+FOLLOW = 0.01  # max_rel_diff beyond which a note blames the valve or coil lag [-]
 SETTLE = 12.0  # check runs last this many slowest time constants (at least the paper's 0.05 s)
 
 
@@ -153,7 +153,11 @@ def design(p, wn=None, zeta=None, bandwidth=None, overshoot=None, damping="GAS",
     q = p.replace(**g)
     eq = equivalent(q)
     cmd = signals.Step(_amount(step))
-    cmp = compare(q, cmd, t_end=_check_time(eq), dt=accurate_dt(q))
+    t_check, dt = _check_time(eq), accurate_dt(q)
+    if t_check / dt > MAX_STEPS:
+        raise ParameterError(f"zeta = {zeta:g} at wn = {wn:g} rad/s: the check run would last "
+                             f"{t_check:.3g} s ({t_check / dt:.3g} steps); ask for less damping")
+    cmp = compare(q, cmd, t_end=t_check, dt=dt)
     full, msd = of_result(cmp.full, "step"), of_result(cmp.equivalent, "step")
     notes = list(eq.notes) + _check_notes(q, cmp, msd, cmd.amp)
     return Design(q, g, wn, zeta, cmd.amp, eq, cmp, msd, full, notes)

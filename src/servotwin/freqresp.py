@@ -8,7 +8,7 @@ transient has died out, the fundamental a·sin ωt + b·cos ωt + c is fitted by
 over whole periods, and the response is (a + jb)/A (stepped sines rather than one
 sweep: each point is then a steady state). Saturations and friction make it depend on
 A: once the EHSA's spool saturates its surface rate is held at vmax = GQ·XSM/AJ (the
-EMA's at its no-load speed at VSAT, metrics.rate_limit), so a sine of amplitude A is
+EMA's at its no-load speed at VSAT, equivalence.rate_limit), so a sine of amplitude A is
 rate-limited where A·ω·|G(jω)| > vmax, and its fundamental is at most (4/π)·vmax/ω.
 """
 
@@ -20,9 +20,8 @@ from scipy.interpolate import PchipInterpolator
 from scipy.optimize import brentq
 
 from . import linear, signals
-from .equivalence import equivalent
+from .equivalence import equivalent, rate_limit
 from .errors import SignalError
-from .metrics import rate_limit
 from .params import MSD
 from .simulate import simulate
 
@@ -102,15 +101,18 @@ def crossing(w, y, level):
         return math.nan
     k = below[0]
     if k == 0:
-        return float(w[0])
+        return math.nan  # below the level from the first sample: not bracketed
     frac = (y[k - 1] - level) / (y[k - 1] - y[k])
     return float(np.exp(np.log(w[k - 1]) + frac * (np.log(w[k]) - np.log(w[k - 1]))))
 
 
 def default_band(p):
-    """Frequencies [rad/s] from wn/50 to 5·wn of the equivalent mass-spring-damper."""
-    wn = equivalent(p).wn
-    return wn / 50.0, 5.0 * wn
+    """Frequencies [rad/s] from wn/50 (or a tenth of the slow pole, for a heavily damped
+    loop whose -3 dB point lies far below wn) to 5·wn of the equivalent."""
+    eq = equivalent(p)
+    m = eq.msd
+    slow = float(np.min(np.abs(np.roots([m.M, m.Cass + m.Crel, m.Kass + m.Krel]))))
+    return min(eq.wn / 50.0, slow / 10.0), 5.0 * eq.wn
 
 
 def linear_curves(p, w):
@@ -138,8 +140,12 @@ def measure_point(p, amplitude, w, settle, dt, periods=PERIODS):
     """The fundamental response (complex, [m/m]) of the nonlinear model to A·sin(wt)."""
     period = 2.0 * math.pi / w
     t_end = (max(math.ceil(settle / period), SETTLE_PERIODS) + periods) * period
-    r = simulate(p, signals.Sine(amplitude, w / (2.0 * math.pi)), t_end=t_end, dt=dt)
-    fit = r.t >= t_end - periods * period - 0.5 * dt
+    # Keep ~100 samples a period: the fit needs no more, and a slow loop's settling
+    # would otherwise store millions of samples per point.
+    every = max(1, int(period / (100 * dt)))
+    r = simulate(p, signals.Sine(amplitude, w / (2.0 * math.pi)), t_end=t_end, dt=dt,
+                 every=every)
+    fit = r.t >= t_end - periods * period - 0.5 * dt * every
     t, x = r.t[fit], r.position[fit]
     basis = np.column_stack([np.sin(w * t), np.cos(w * t), np.ones_like(t)])
     (a, b, _), *_ = np.linalg.lstsq(basis, x, rcond=None)

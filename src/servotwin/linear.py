@@ -141,7 +141,9 @@ def command_tf(sys, output=None):
 
 
 def load_tf(sys, output=None):
-    """The transfer function from the external load (third input) to `output`."""
+    """The transfer function from the load input (the third) to `output`: the external
+    load FR [N] of a full model, which opposes motion, but the force F = -FR of the MSD,
+    so the two have opposite signs for the same servo."""
     output = output or _position(sys)
     h = control.ss2tf(sys[output, sys.input_labels[2]])
     return control.tf(h.num, h.den, inputs=[sys.input_labels[2]], outputs=[output])
@@ -159,5 +161,5 @@ def frequency_response(sys, w, output=None):
     output = output or _position(sys)
     k = sys.output_labels.index(output)
     w = np.asarray(w, float)
-    h = np.array([sys(1j * wi) for wi in w]).reshape(len(w), sys.noutputs, sys.ninputs)
-    return h[:, k, 0] + 1j * w * h[:, k, 1]
+    h = np.asarray(sys(1j * w)).reshape(sys.noutputs, sys.ninputs, len(w))
+    return h[k, 0] + 1j * w * h[k, 1]
