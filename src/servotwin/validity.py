@@ -13,9 +13,11 @@ fastest mode asks (linear.accurate_dt).
 The equivalent is linear: its run is the sum of its unit runs (unit step, unit ramp,
 unit load) scaled by the point's inputs, and one unit run serves every point with the
 same equivalent and dt (a whole amplitude row, since TSV or L do not enter eqs. 4-10).
-That leaves the full model's compiled run as the cost of a point (about 2 ms for the
-EHSA, benchmarks/validity_map.py), so the map runs in this one process: a pool of
-workers would take longer to start than the default map takes to run.
+That leaves the full model's compiled run as the cost of a point: 0.60 ms for the EHSA,
+1.15 ms for the EMA (`python benchmarks/validity_map.py ehsa|ema`, quiet machine); now
+that the MSD's discretisation is compiled, compare() at every point costs about as much,
+so the summing pays only when BLAS stalls a busy machine. The map runs in this one
+process: a pool of workers would take longer to start than the default map takes.
 
 The boundary in words is the largest rectangle of the grid, anchored at one of its
 corners, inside which the error stays below the threshold, and the limits the cells
