@@ -1,13 +1,15 @@
 """servotwin against its peers, side by side in one process, on the same equations.
 
-    python benchmarks/run.py            # everything, ~4-5 min on 2 cores
+    python benchmarks/run.py            # everything, ~2 min on 2 cores
     python benchmarks/run.py --quick    # no 100,000-run Monte Carlo, fewer repeats
     OPENBLAS_NUM_THREADS=1 python benchmarks/run.py --quick --out benchmarks/results-openblas1.json
                                         # BLAS on one thread, for us and the peers alike
 
 Prints each target with its measured figure and writes benchmarks/results.json. Every
-time is the best of several repeats (the machine is shared: the best is the least
-disturbed); the load average before and after is recorded with the figures.
+time compared with a peer is the best of the same number of repeats, ours and theirs
+(--repeat, 7 by default; the best is the least disturbed); the 1 s run and the paper's
+claim, ours against ours, take three times as many. The load average before and after
+is recorded with the figures.
 """
 
 import argparse
@@ -22,6 +24,7 @@ import time
 import warnings
 
 import control
+import numba
 import numpy as np
 import scipy
 import scipy.signal
@@ -72,9 +75,8 @@ def msd_single(repeat):
         "steps": n,
         "ours_kernel_s": best(lambda: msd_model.run(m, dt, u_right, u_left), repeat),
         "ours_simulate_s": best(lambda: st.simulate(m, command, t_end=n * dt, dt=dt), repeat),
-        "lsim_s": best(lambda: scipy.signal.lsim(lti, u, t), max(2, repeat // 3)),
-        "forced_response_s": best(lambda: control.forced_response(ss, t, u.T),
-                                  max(2, repeat // 3)),
+        "lsim_s": best(lambda: scipy.signal.lsim(lti, u, t), repeat),
+        "forced_response_s": best(lambda: control.forced_response(ss, t, u.T), repeat),
         "max_diff_to_lsim": float(np.max(np.abs(ours - x_lsim)) / scale),
         "max_diff_to_forced_response": float(np.max(np.abs(ours - x_ctrl)) / scale),
     }
@@ -135,8 +137,8 @@ def ehsa_matched(repeat):
     # The command as a Signal, as the peers get their right-hand side built beforehand.
     command, every = st.step(9e-4), round(SAMPLE / ours["dt"])
     ours["s"] = best(_quiet(lambda: st.simulate(p, command, t_end=t_end, dt=ours["dt"],
-                                                every=every)), repeat * 3)
-    ours["kernel_s"] = _kernel(p, t_end, ours["dt"], every, repeat * 3)
+                                                every=every)), repeat)
+    ours["kernel_s"] = _kernel(p, t_end, ours["dt"], every, repeat)
     out["ours"] = ours
     rates = ehsa_rhs(p, 9e-4)
     check = solve_ivp(rates, (0, t_end), [0.0, 0.0, 0.0], method="DOP853", rtol=1e-11,
@@ -169,7 +171,7 @@ def _loosest(solve, error, repeat):
         xj = solve(rtol)
         if error(xj) <= ACCURACY:
             return {"rtol": float(rtol), "error": error(xj),
-                    "s": best(lambda rtol=rtol: solve(rtol), max(2, repeat // 2))}
+                    "s": best(lambda rtol=rtol: solve(rtol), repeat)}
     return None
 
 
@@ -327,7 +329,9 @@ def main():
                            # OpenBLAS threads on tiny matrices stall on a busy machine.
                            "OPENBLAS_NUM_THREADS": os.environ.get("OPENBLAS_NUM_THREADS")},
                "versions": {"servotwin": st.__version__, "numpy": np.__version__,
-                            "scipy": scipy.__version__, "control": control.__version__}}
+                            "scipy": scipy.__version__, "control": control.__version__,
+                            "numba": numba.__version__}}
+    results["machine"]["utc"] = time.strftime("%Y-%m-%d %H:%M", time.gmtime())
     _quiet(lambda: st.simulate(st.EHSA.default(), STEP))()  # compile or load the kernels
     sections = [("msd_single", lambda: msd_single(repeat)),
                 ("ehsa_matched", lambda: ehsa_matched(repeat)),
