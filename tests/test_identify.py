@@ -145,3 +145,15 @@ def test_an_ema_change_points_to_an_ema_fault():
     assert identify.diagnose(fit, nominal)[0] == "winding_short"
     assert set(identify.signatures(nominal).values()) <= {
         (name, s) for name in faults.faults_for("ema") for s in (-1, 1)}
+
+
+def test_isolation_does_not_depend_on_where_the_record_clock_starts():
+    """The same faulty record, its clock started 5 s later, names the same fault: the
+    model runs on the record's time from its first sample, onsets shifted alike."""
+    fault = faults.get("ehsa", "valve_gain")
+    rec = _record(P, 7, t_end=0.15, fault=fault)
+    alarm = fault.onset + 0.01
+    name, _ = identify.isolate(rec, P, alarm, 1.5e-6)
+    later = Record(rec.t + 5.0, rec.ComC, rec.XJ, rec.FR)
+    assert identify.isolate(later, P, alarm + 5.0, 1.5e-6)[0] == name
+    assert "valve_gain" in name.split("|")

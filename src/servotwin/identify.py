@@ -161,6 +161,19 @@ def signatures(nominal):
     return out
 
 
+def _record_inputs(record, dt, what):
+    """(model steps per record sample, command, load) of a record, its signals on the
+    record's own time from its first sample (the full model runs from t = 0)."""
+    every = round(record.dt / dt)
+    if every < 1 or abs(every * dt - record.dt) > 1e-9 * record.dt:
+        raise ParameterError(f"{what}: record step {record.dt:g} s is not a whole "
+                             f"number of model steps dt = {dt:g} s")
+    t = record.t - record.t[0]
+    command = signals.Table(t, record.ComC)
+    load = signals.Zero() if record.FR is None else signals.Table(t, record.FR)
+    return every, command, load
+
+
 def fit_physical(record, nominal, names=("CLK", "GQ", "FDJ"), dt=1e-5):
     """Fit the parameters `names` of the full model `nominal` (EHSA or EMA) to the
     record; returns a Fit whose values are SI. Friction is fitted as FDJ with FSJ kept
@@ -173,13 +186,8 @@ def fit_physical(record, nominal, names=("CLK", "GQ", "FDJ"), dt=1e-5):
         raise ParameterError("fit_physical: CLK and GP cannot both be fitted: with "
                              "incompressible fluid a leak acts exactly as a pressure gain "
                              "GP/(1 + GP*CLK/GQ); fit one of them")
-    every = round(record.dt / dt)
-    if every < 1 or abs(every * dt - record.dt) > 1e-9 * record.dt:
-        raise ParameterError(f"fit_physical: record step {record.dt:g} s is not a whole "
-                             f"number of model steps dt = {dt:g} s")
-    t = record.t[0] + np.arange((len(record.t) - 1) * every + 1) * dt
-    command = signals.Table(record.t, record.ComC)
-    load = signals.Zero() if record.FR is None else signals.Table(record.t, record.FR)
+    every, command, load = _record_inputs(record, dt, "fit_physical")
+    t = np.arange((len(record.t) - 1) * every + 1) * dt
     u_right, u_mid, u_left = inputs(command, load, t)
     scales = np.array([_phys_scale(nominal, n) for n in names])
     ratio = nominal.FSJ / nominal.FDJ if nominal.FDJ > 0 else 1.5
@@ -261,12 +269,11 @@ def isolate(record, nominal, alarm_time, sigma, dt=1e-5, lead=0.005, candidates=
     """
     from . import faults
 
-    every = round(record.dt / dt)
-    onset = max(float(alarm_time) - lead, float(record.t[0]))
+    every, command, load = _record_inputs(record, dt, "isolate")
+    t0 = float(record.t[0])
+    onset = max(float(alarm_time) - lead, t0)
     window = record.t >= onset
-    command = signals.Table(record.t, record.ComC)
-    load = signals.Zero() if record.FR is None else signals.Table(record.t, record.FR)
-    t_end = float(record.t[-1] - record.t[0])
+    t_end = float(record.t[-1] - t0)
 
     def misfit(fault):
         rec = faults.run(nominal, fault, command, load, t_end, dt, every, noise=0.0)
@@ -277,7 +284,8 @@ def isolate(record, nominal, alarm_time, sigma, dt=1e-5, lead=0.005, candidates=
     for name, fault in (candidates or faults.faults_for(nominal.MODEL)).items():
         if name == "sensor_noise":
             continue
-        fits = [_fit_severity(fault.at(onset=start, law="step", duration=0.0), misfit)
+        # The model runs on the record's time from its first sample: onsets shift by t0.
+        fits = [_fit_severity(fault.at(onset=start - t0, law="step", duration=0.0), misfit)
                 for start in (onset, max(float(alarm_time), onset))]
         severity, rest = min(fits, key=lambda f: f[1])
         scores[name] = (severity, 1.0 - rest / base)
