@@ -164,6 +164,10 @@ def test_cli_stream_names_the_bad_row(capsys, monkeypatch):
     monkeypatch.setattr("sys.stdin", io.StringIO("t,ComC,XJ\n0,0,0\n1e-4,0,0\n1e-4,0,0\n"))
     assert main(["monitor", "--stream", "--model", "msd"]) == 2
     assert "row 4" in capsys.readouterr().err
+    # A stroke of metres is millimetres read as metres, as records.read says too.
+    monkeypatch.setattr("sys.stdin", io.StringIO("t,ComC,XJ\n0,0,0\n1e-4,2,2\n2e-4,2,2\n"))
+    assert main(["monitor", "--stream", "--model", "msd"]) == 2
+    assert "row 3" in capsys.readouterr().err
 
 
 def test_instant_steps_are_not_read_as_ramps():

@@ -156,6 +156,8 @@ def _stream(args):
         if not all(math.isfinite(x) for x in v):
             raise InputFileError(f"{name}, row {number}: {','.join(cells)!r} is not all "
                                  "finite numbers")
+        for position in ("ComC", "XJ"):
+            records.check_stroke(position, v[col[position]], name, number)
         t = v[col["t"]]
         if t_prev is not None:
             step = t - t_prev

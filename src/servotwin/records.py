@@ -70,6 +70,14 @@ def read(path):
     return from_columns(columns, name, [number for number, _ in rows[1:]])
 
 
+def check_stroke(col, value, name, row):
+    """Refuse a position beyond any actuator's stroke: most likely mm read as m."""
+    if abs(value) > MAX_POSITION:
+        raise UnitError(f"{name}, row {row}: {col} = {value:g} m is beyond "
+                        f"{MAX_POSITION:g} m; is it in mm? give the unit in the header, "
+                        f"e.g. '{col} [mm]'")
+
+
 def from_columns(columns, name="record", rows=None):
     """A checked Record from SI arrays by column name (t, ComC, XJ, optional FR);
     `rows` numbers the data rows in messages (default: 2, 3, ... below a header)."""
@@ -86,10 +94,7 @@ def from_columns(columns, name="record", rows=None):
     for col in ("ComC", "XJ"):
         big = np.flatnonzero(np.abs(columns[col]) > MAX_POSITION)
         if big.size:
-            value = float(columns[col][big[0]])
-            raise UnitError(f"{name}, row {rows[big[0]]}: {col} = {value:g} m is "
-                            f"beyond {MAX_POSITION:g} m; is it in mm? give the unit in the "
-                            f"header, e.g. '{col} [mm]'")
+            check_stroke(col, float(columns[col][big[0]]), name, rows[big[0]])
     extra = {k: np.asarray(v, float) for k, v in columns.items() if k not in COLUMNS}
     fr = columns.get("FR")
     return Record(t, np.asarray(columns["ComC"], float), np.asarray(columns["XJ"], float),
