@@ -1,7 +1,7 @@
 """Identification of Krel and Cass from full-model records of the default EHSA: the
 errors against the formula (eqs. 4-8) and how often the 95 % intervals hold it.
 
-    /work/venv/bin/python benchmarks/identify.py [--trials 50] [--t-end 0.2]
+    python benchmarks/identify.py [--trials 50] [--t-end 0.2]
 
 Targets (issue 6): within 1 % noise-free, within 5 % with 1 um transducer noise, the
 intervals containing the truth in >= 90 % of 50 noisy trials. Each trial is its own

@@ -1,6 +1,6 @@
 """Cost of the streaming monitor: per update() call, and samples per second on arrays.
 
-    /work/venv/bin/python benchmarks/monitor.py [--samples N]
+    python benchmarks/monitor.py [--samples N]
 
 Targets (issue 6): under 1 us per update() call from Python, over 1e8 samples/s on
 arrays (replay). Measured against a plain-Python loop of the same recurrence in the
@@ -19,7 +19,9 @@ from servotwin.monitor import Monitor
 
 
 def python_loop(mon, y, z):
-    """The same recurrence in plain Python: the peer the compiled paths are set against."""
+    """The monitor's recurrence in plain Python, without the load terms and the step test
+    (no load, no steps here): a lighter loop than the compiled one, so the ratio is if
+    anything modest. The peer the compiled paths are set against."""
     s = mon.state()
     a00, a01, a10, a11 = s["a00"], s["a01"], s["a10"], s["a11"]
     px0, px1, pv0, pv1 = s["px0"], s["px1"], s["pv0"], s["pv1"]

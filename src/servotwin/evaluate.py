@@ -165,7 +165,7 @@ def evaluate(params, nominal=100, t_nominal=0.2, t_fault=0.3, onset=0.1, seed=0,
 
 
 def _fault_row(params, mon, fault, t_fault, seed, trials, with_isolation, loaded):
-    delays, named, isolated = [], [], 0
+    delays, named, isolated, last = [], [], 0, []
     for i in range(trials):
         command = random_command(np.random.default_rng(seed + 777 + i), t_fault)
         load = random_load(np.random.default_rng(seed + LOAD_SEED + 777 + i), t_fault) \
@@ -176,6 +176,7 @@ def _fault_row(params, mon, fault, t_fault, seed, trials, with_isolation, loaded
         if not found:
             continue
         delays.append(delay * 1e3)
+        last = detectors  # of the last run that detected the fault
         if with_isolation:
             name, _ = isolate(rec, params, fault.onset + delay, mon.sigma, DT)
             named.append(name or "-")
@@ -185,7 +186,7 @@ def _fault_row(params, mon, fault, t_fault, seed, trials, with_isolation, loaded
             "trials": trials, "detections": len(delays), "detected": len(delays) == trials,
             "delay_ms": float(np.median(delays)) if delays else None,
             "delay_max_ms": max(delays) if delays else None,
-            "detector": ",".join(detectors) if delays else "",
+            "detector": ",".join(last),
             "named": " / ".join(sorted(set(named))) or None,
             "isolations": isolated, "isolated": with_isolation and isolated == trials}
 

@@ -61,9 +61,8 @@ def level(law, t, onset, duration):
     t = np.asarray(t, dtype=float)
     if law == "step" or duration == 0.0:
         return np.where(t >= onset, 1.0, 0.0)
-    x = np.clip((t - onset) / duration, 0.0, 1.0)
-    grown = x if law == "ramp" else np.expm1(x) / math.expm1(1.0)
-    return np.where(t >= onset + duration, 1.0, np.minimum(grown, 1.0))
+    x = np.clip((t - onset) / duration, 0.0, 1.0)  # 0 before the onset, 1 once grown
+    return x if law == "ramp" else np.expm1(x) / np.expm1(1.0)  # exactly 1 when grown
 
 
 @dataclass(frozen=True)
