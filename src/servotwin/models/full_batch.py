@@ -11,6 +11,7 @@ msd_batch.coefficients, from the full model's XJ at rest. The metrics (METRICS):
 
 from numba import njit
 
+from . import msd_batch
 from .msd_batch import overshoot
 
 METRICS = ("final", "peak", "t_peak", "overshoot", "max_diff", "max_rel_diff")
@@ -33,12 +34,8 @@ def start(G, r, X0, u_right, u_mid, u_left):
 def advance(G, r, x, v, ur, ul, k, XJ, s):
     """Step k of the equivalent of run r, then sample k + 1 of the full model's XJ and
     of the equivalent's x folded into the extremes `s`."""
-    xn = G[0, r] * x + G[1, r] * v
-    vn = G[2, r] * x + G[3, r] * v
-    for j in range(3):
-        xn += G[4 + j, r] * ur[k, j] + G[10 + j, r] * ul[k + 1, j]
-        vn += G[7 + j, r] * ur[k, j] + G[13 + j, r] * ul[k + 1, j]
-    vn += G[16, r] * (ur[k + 1, 0] - ul[k + 1, 0])
+    xn, vn = msd_batch.advance(G, r, x, v, ur[k, 0], ur[k, 1], ur[k, 2], ul[k + 1, 0],
+                               ul[k + 1, 1], ul[k + 1, 2], ur[k + 1, 0] - ul[k + 1, 0])
     top, bottom, peak, at, diff, scale = s
     if abs(XJ) > abs(peak):
         peak, at = XJ, k + 1

@@ -106,7 +106,7 @@ def _block(lo, hi, G, h, ur, ul, stride, traj, final, metrics):
             top[i], bottom[i], peak[i], at[i] = _observe(k, x[i], top[i], bottom[i], peak[i],
                                                          at[i])
         for i in range(m):
-            x[i], v[i] = _advance(g, i, x[i], v[i], r0, r1, r2, l0, l1, l2, jump)
+            x[i], v[i] = advance(g, i, x[i], v[i], r0, r1, r2, l0, l1, l2, jump)
     if keep and n % stride == 0:
         for i in range(m):
             traj[lo + i, n // stride, 0] = x[i]
@@ -123,7 +123,7 @@ def _block(lo, hi, G, h, ur, ul, stride, traj, final, metrics):
 
 
 @njit(cache=True, inline="always", fastmath={"contract"})
-def _advance(g, i, x, v, r0, r1, r2, l0, l1, l2, jump):
+def advance(g, i, x, v, r0, r1, r2, l0, l1, l2, jump):
     """One exact step of run i: x[k+1] = Ad x[k] + B0 u[k] + B1 u[k+1], then the kick
     of a jump of the wall at the new sample."""
     xn = (g[0, i] * x + g[1, i] * v + g[4, i] * r0 + g[5, i] * r1 + g[6, i] * r2
