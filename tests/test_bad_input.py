@@ -332,3 +332,17 @@ def test_result_write_refuses_bad_paths(folders, name):
         result.write(out / name)
     assert name.split("/")[0] in str(info.value)
     assert _snapshot(out) == before
+
+
+@pytest.mark.parametrize("argv, culprit", [
+    (["equivalent", "ehsa", "--set", "GQ=1e-300"], "GQ = 1e-300"),
+    (["simulate", "ehsa", "--set", "GQ=1e-300"], "GQ = 1e-300"),
+    (["equivalent", "ema", "--set", "TG=1e-200"], "TG = 1e-200"),
+    (["simulate", "ema", "--set", "TG=1e-200"], "TG = 1e-200"),
+])
+def test_values_in_range_whose_model_is_not_finite_name_the_parameter(argv, culprit, capsys):
+    """Each value is allowed alone, but the equivalent or the linearised model they
+    make overflows: one line naming the parameter, not a traceback."""
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and culprit in err

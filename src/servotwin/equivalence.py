@@ -18,6 +18,7 @@ the valve lag against the loop crossover Krel/Cass, and Kass/Krel (paper §1).
 import math
 from dataclasses import dataclass, field
 
+from .errors import ParameterError
 from .params import EHSA, EMA, MSD
 
 # Valve or electrical lag x crossover above which the equivalent, which has no lag, may
@@ -77,7 +78,12 @@ def equivalent(p):
     rule = RULES.get(type(p))
     if rule is None:
         raise TypeError(f"equivalent() takes an EHSA, EMA or MSD set, not {type(p).__name__}")
-    msd, lag, lag_name = rule(p)
+    try:
+        msd, lag, lag_name = rule(p)
+    except (ParameterError, ArithmeticError) as exc:
+        suspects = ", ".join(p.far_from_default()) or "none far from the defaults"
+        raise ParameterError(f"{p.MODEL}: these parameters give no finite equivalent "
+                             f"({exc}); look at {suspects}") from None
     return _with_checks(msd, p, lag, lag_name)
 
 

@@ -6,7 +6,7 @@ import math
 import numpy as np
 
 from . import signals, stepsize
-from .errors import StepSizeError
+from .errors import ParameterError, StepSizeError
 from .models import ehsa as ehsa_model
 from .models import ema as ema_model
 from .models import msd as msd_model
@@ -112,5 +112,12 @@ def fastest_modes(module, p):
     def rates(x):
         return module.rates(*x, 0.0, 0.0, 0.0, P, False, 0.0)[:len(x0)]
 
-    jac = stepsize.jacobian(rates, x0, module.STATE_SCALES)
+    try:
+        jac = stepsize.jacobian(rates, x0, module.STATE_SCALES)
+    except ArithmeticError:  # a coefficient divided by a parameter that is ~0
+        jac = np.full((len(x0), len(x0)), np.nan)
+    if not np.all(np.isfinite(jac)):
+        suspects = ", ".join(p.far_from_default()) or "none far from the defaults"
+        raise ParameterError(f"{p.MODEL}: the model linearised at rest is not finite with "
+                             f"these parameters; look at {suspects}")
     return np.linalg.eigvals(jac)

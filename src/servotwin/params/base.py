@@ -120,6 +120,21 @@ class ParamSet:
         parsed = {name: _parse(type(self), name, value) for name, value in values.items()}
         return dataclasses.replace(self, **parsed)
 
+    def far_from_default(self, factor=1e6):
+        """The numeric parameters more than `factor` times away from their defaults (or
+        off a zero default by more than nothing): where to look when the model they make
+        is not finite."""
+        default = type(self)()
+        out = []
+        for name in self.names():
+            v, d = getattr(self, name), getattr(default, name)
+            if self.spec(name).choices is not None or v == d:
+                continue
+            if d == 0 or v == 0 or math.isinf(v) != math.isinf(d) or \
+                    not 1 / factor <= abs(v / d) <= factor:
+                out.append(f"{name} = {v:g}")
+        return out
+
     def as_dict(self):
         return {name: getattr(self, name) for name in self.names()}
 
