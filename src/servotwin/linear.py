@@ -24,7 +24,7 @@ import numpy as np
 from .equivalence import equivalent
 from .errors import ParameterError
 from .simulate import DEFAULT_DT, FULL_MODELS, fastest_modes
-from .stepsize import ACCURATE
+from .stepsize import ACCURATE, jacobian
 
 INPUTS = ("ComC", "dComC", "FR")
 INPUT_SCALES = np.array([1e-3, 1e-2, 1e3])  # typical sizes of ComC [m], dComC [m/s], FR [N]
@@ -47,35 +47,18 @@ def accurate_dt(p):
     return min(DEFAULT_DT, ACCURATE / fastest) if fastest > 0 else DEFAULT_DT
 
 
-def _rates(module, P, n):
-    def f(x, u):
-        return np.asarray(module.rates(*x, u[0], u[1], u[2], P, False, 0.0)[:n])
-    return f
-
-
-def _difference(f, x0, u0, scales, which):
-    """Columns of df/dx (which = 0) or df/du (which = 1) by central differences."""
-    base = (x0, u0)[which]
-    cols = []
-    for j in range(len(base)):
-        step = EPS * max(scales[j], abs(base[j]))
-        d = np.zeros(len(base))
-        d[j] = step
-        plus = (x0 + d, u0) if which == 0 else (x0, u0 + d)
-        minus = (x0 - d, u0) if which == 0 else (x0, u0 - d)
-        cols.append((f(*plus) - f(*minus)) / (2.0 * step))
-    return np.column_stack(cols)
-
-
 def jacobians(p, state=None, inputs=(0.0, 0.0, 0.0)):
     """A = df/dx and B = df/du of a full model at (state, inputs), all kernel states."""
     module = module_of(p)
     P = p.replace(FSJ=0.0, FDJ=0.0).to_array()
     x0 = module.initial_state(p) if state is None else np.asarray(state, float)
     u0 = np.asarray(inputs, float)
-    f = _rates(module, P, len(x0))
-    return (_difference(f, x0, u0, module.STATE_SCALES, 0),
-            _difference(f, x0, u0, INPUT_SCALES, 1), module.STATES)
+
+    def f(x, u):
+        return np.asarray(module.rates(*x, u[0], u[1], u[2], P, False, 0.0)[:len(x0)])
+
+    return (jacobian(lambda x: f(x, u0), x0, module.STATE_SCALES, EPS),
+            jacobian(lambda u: f(x0, u), u0, INPUT_SCALES, EPS), module.STATES)
 
 
 def linearise(p, state=None, inputs=(0.0, 0.0, 0.0)):

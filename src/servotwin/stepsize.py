@@ -25,15 +25,16 @@ def amplification(z):
 
 
 def jacobian(rates, x0, scales, eps=1e-6):
-    """Central-difference Jacobian of `rates(x)` at `x0`, each state stepped by
-    eps times its typical size so that all columns are equally well conditioned."""
-    n = len(x0)
-    jac = np.zeros((n, n))
-    for j in range(n):
-        dx = np.zeros(n)
-        dx[j] = eps * scales[j]
-        jac[:, j] = (np.asarray(rates(x0 + dx)) - np.asarray(rates(x0 - dx))) / (2 * dx[j])
-    return jac
+    """Central-difference Jacobian of `rates(x)` at `x0`, each variable stepped by eps
+    times its typical size (or its own size, when larger) so that all columns are
+    equally well conditioned."""
+    x0 = np.asarray(x0, dtype=float)
+    cols = []
+    for j in range(len(x0)):
+        dx = np.zeros(len(x0))
+        dx[j] = eps * max(scales[j], abs(x0[j]))
+        cols.append((np.asarray(rates(x0 + dx)) - np.asarray(rates(x0 - dx))) / (2 * dx[j]))
+    return np.column_stack(cols)
 
 
 def check(eigenvalues, dt, model):
