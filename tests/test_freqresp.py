@@ -121,6 +121,14 @@ def test_default_amplitudes_straddle_the_rate_limit():
     amps = freqresp.default_amplitudes(p, lin)
     limit = _rate_limited_amplitude(p, lin.bandwidth_3db)
     assert amps == pytest.approx([0.01 * limit, limit, 3 * limit], rel=0.05)
+    # On the full model itself: a sine at the bandwidth of the smallest amplitude stays
+    # far from the spool's rate limit; the larger ones reach it.
+    wb = lin.bandwidth_3db
+    uses = []
+    for a in amps:
+        r = st.simulate(p, st.sine(a, wb / (2 * math.pi)), t_end=6 * 2 * math.pi / wb)
+        uses.append(st.metrics_of(r)["peak_rate_use"])
+    assert uses[0] < 0.05 and uses[1] > 0.99 and uses[2] > 0.99
 
 
 def test_cli_prints_bandwidths_and_writes_the_figure(tmp_path, capsys):
