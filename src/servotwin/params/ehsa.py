@@ -53,6 +53,9 @@ class EHSA(ParamSet):
                        display="MPa", lo_open=True, allow_inf=True)
     CLK: float = param(0.0, "m^3/(s*Pa)", "internal leakage coefficient across the piston",
                        display="m^3/(s*Pa)")
+    valve_law: str = option("linear", "pressure-flow law of the valve: 'linear' (the paper's, "
+                                      "PJ clipped at PSR) or 'orifice' (square-root metering, "
+                                      "DESIGN §7.2)", ("linear", "orifice"))
     compressible: bool = option(False, "fluid compressibility (hydraulic capacity) on/off",
                                 (False, True))
     BE: float = param(1.5e9, "Pa", "fluid bulk modulus (with compressible)", display="GPa",
