@@ -96,11 +96,15 @@ def test_end_stop_holds_the_surface_at_XJM():
 
 
 def test_pressure_limit_lets_a_large_load_backdrive_the_surface():
-    # PSR·AJ = 40 kN: a 50 kN load beats the actuator, which stalls at full pressure.
+    # PSR·AJ = 40 kN: a 50 kN load beats the actuator. With the spool wide open the
+    # valve's own pressure is held at PSR, and the load pushes the fluid back through
+    # the valve's resistance GP/GQ: AJ·(PSR + (GP/GQ)·AJ·v) = FR - CJ·v at rate -v.
     r = st.simulate(P, load=st.step(50e3), t_end=0.02)
     assert "pressure" in r.limits_reached
-    assert np.max(np.abs(r["PJ"])) == pytest.approx(P.PSR, rel=1e-12)
-    assert r["DXJ"][-1] < 0 and r["XJ"][-1] < -1e-3
+    rate = -(50e3 - P.AJ * P.PSR) / (P.CJ + P.GP / P.GQ * P.AJ**2)
+    assert r["DXJ"][-1] == pytest.approx(rate, rel=1e-6)
+    assert r["PJ"][-1] == pytest.approx((50e3 + P.CJ * rate) / P.AJ, rel=1e-6)
+    assert r["XJ"][-1] < -1e-4
 
 
 def test_each_limit_can_be_switched_off():

@@ -41,13 +41,15 @@ _i = {name: k for k, name in enumerate(EHSA.names())}
 GAP, GAD, GAS, CorM = _i["GAP"], _i["GAD"], _i["GAS"], _i["CorM"]
 GM, KSF, ORDER, TSV, WSV, ZSV, XSM = (_i[n] for n in ("GM", "KSF", "valve_order", "TSV", "WSV",
                                                        "ZSV", "XSM"))
-GQ, GP, PSR, CLK, COMPRESSIBLE, BE, VJ = (_i[n] for n in ("GQ", "GP", "PSR", "CLK",
-                                                          "compressible", "BE", "VJ"))
+GQ, GP, PSR, CLK, LAW, COMPRESSIBLE, BE, VJ = (_i[n] for n in ("GQ", "GP", "PSR", "CLK",
+                                                               "valve_law", "compressible",
+                                                               "BE", "VJ"))
 AJ, MJ, CJ, Kaer, XJM, FSJ, FDJ, FRICTION, DV = (_i[n] for n in ("AJ", "MJ", "CJ", "Kaer",
                                                                  "XJM", "FSJ", "FDJ", "friction",
                                                                  "DV"))
 KARNOPP = float(EHSA.spec("friction").choices.index("karnopp"))  # as to_array codes it
 SECOND_ORDER = float(EHSA.spec("valve_order").choices.index(2))
+ORIFICE = float(EHSA.spec("valve_law").choices.index("orifice"))
 
 
 # What the kernels read of a parameter set: a tuple of plain floats, held in registers
@@ -55,7 +57,7 @@ SECOND_ORDER = float(EHSA.spec("valve_order").choices.index(2))
 # with the products and reciprocals computed once so that the rates divide nowhere.
 (K_GAP, K_GAD, K_GAS, K_CORM, K_ORDER, K_TSV, K_WSV, K_XSM, K_COMPRESSIBLE, K_GQ, K_PSR,
  K_AJ, K_CJ, K_KAER, K_XJM, K_FSJ, K_FDJ, K_FRICTION, K_DV, K_TARGET, K_ITSV, K_W2, K_2ZW,
- K_PX, K_PV, K_LEAK, K_CAP, K_IMJ) = range(28)
+ K_PX, K_PV, K_LEAK, K_CAP, K_IMJ, K_LAW, K_ILEAK, K_BLOCK) = range(31)
 
 
 @njit(cache=True)
@@ -66,7 +68,14 @@ def constants(P):
             P[COMPRESSIBLE], P[GQ], P[PSR], P[AJ], P[CJ], P[Kaer], P[XJM], P[FSJ], P[FDJ],
             P[FRICTION], P[DV], P[GM] / P[KSF], 1.0 / P[TSV] if P[TSV] > 0.0 else 0.0,
             P[WSV] ** 2, 2.0 * P[ZSV] * P[WSV], P[GP] / lam, P[GP] / P[GQ] * P[AJ] / lam,
-            P[GQ] / P[GP] + P[CLK], 2.0 * P[BE] / P[VJ], 1.0 / P[MJ])
+            P[GQ] / P[GP] + P[CLK], 2.0 * P[BE] / P[VJ], 1.0 / P[MJ]) + _orifice_constants(P)
+
+
+@njit(cache=True, inline="always")
+def _orifice_constants(P):
+    """K_LAW, K_ILEAK, K_BLOCK: a tuple of its own (numba builds no longer literal one)."""
+    leak = P[GQ] / P[GP] + P[CLK]  # flow per pascal at null: valve's plus leakage
+    return (P[LAW], 1.0 / leak, leak * P[PSR])
 
 
 @njit(cache=True)
@@ -98,14 +107,15 @@ def _rates(XS, VS, PJ, XJ, DXJ, comc, dcomc, fr, K, stuck, fdir):
     else:
         xs = clip(XS, K[K_XSM])
         dXS = gate(xs, (target - xs) * K[K_ITSV], K[K_XSM])
-    if K[K_COMPRESSIBLE] == 1.0:
-        pj = clip(PJ, K[K_PSR])
+    if K[K_LAW] == ORIFICE:
+        pj, dPJ = _orifice(xs, PJ, DXJ, K)
         pstar = pj
-        flow = K[K_GQ] * xs - K[K_LEAK] * pj - K[K_AJ] * DXJ
-        dPJ = gate(pj, K[K_CAP] * flow, K[K_PSR])
+    elif K[K_COMPRESSIBLE] == 1.0:
+        pj, dPJ = _linear_capacity(xs, PJ, DXJ, K)
+        pstar = pj
     else:
         pstar = K[K_PX] * xs - K[K_PV] * DXJ
-        pj = clip(pstar, K[K_PSR])
+        pj = _linear_pressure(xs, pstar, DXJ, K)
         dPJ = 0.0
     active = K[K_AJ] * pj - K[K_CJ] * DXJ - K[K_KAER] * XJ - fr
     if stuck:
@@ -115,6 +125,71 @@ def _rates(XS, VS, PJ, XJ, DXJ, comc, dcomc, fr, K, stuck, fdir):
     else:
         ff = K[K_FDJ] * fdir
     return dXS, dVS, dPJ, DXJ, (active - ff) * K[K_IMJ], cor_raw, cor, xs, pj, pstar, active
+
+
+@njit(cache=True, inline="always")
+def _linear_pressure(xs, pstar, DXJ, K):
+    """PJ of the linear law, incompressible. The limit PSR bounds the pressure the
+    supply can push on the spool's side: while the surface moves with the spool,
+    PJ = P* up to PSR that way. When the surface stands or moves against the spool (a
+    load back-driving it, or a closed spool), the spool's own pressure GP·XS is bounded
+    by PSR but the flow term is not: the fluid the surface pushes through the valve
+    meets the valve's resistance GP/GQ, whatever the pressure it takes."""
+    if xs * DXJ > 0.0:
+        s = sign(xs)
+        return s * min(s * pstar, K[K_PSR])
+    return clip(K[K_PX] * xs, K[K_PSR]) - K[K_PV] * DXJ
+
+
+@njit(cache=True, inline="always")
+def _linear_capacity(xs, PJ, DXJ, K):
+    """(PJ, dPJ/dt) of the linear law, compressible, limited as `_linear_pressure` is:
+    while the surface moves with the spool the pressure is a saturating integrator at
+    PSR on the spool's side; otherwise the spool's blocked-port pressure is bounded by
+    PSR (its flow term by LEAK·PSR) and the pressure the surface pushes is not."""
+    if xs * DXJ > 0.0:
+        s = sign(xs)
+        pj = s * min(s * PJ, K[K_PSR])
+        rate = K[K_CAP] * (K[K_GQ] * xs - K[K_LEAK] * pj - K[K_AJ] * DXJ)
+        return pj, 0.0 if (s * pj >= K[K_PSR] and s * rate > 0.0) else rate
+    drive = clip(K[K_GQ] * xs, K[K_BLOCK])
+    return PJ, K[K_CAP] * (drive - K[K_LEAK] * PJ - K[K_AJ] * DXJ)
+
+
+@njit(cache=True, inline="always")
+def _orifice(xs, PJ, DXJ, K):
+    """(PJ, dPJ/dt) of the orifice law (DESIGN §7.2), no clip: the law bounds PJ.
+        QV = GQ·XS·ssqrt(1 - sgn(XS)·PJ/PSR) - (GQ/GP)·PJ
+    Compressible: PJ' = CAP·(QV - AJ·DXJ - CLK·PJ). Incompressible: PJ solves
+    QV = AJ·DXJ + CLK·PJ; `_orifice_pressure` gives its root in closed form."""
+    q = K[K_AJ] * DXJ
+    if K[K_COMPRESSIBLE] == 1.0:
+        u = 1.0 - sign(xs) * PJ / K[K_PSR]
+        root = math.sqrt(abs(u))
+        flow = K[K_GQ] * xs * (root if u >= 0.0 else -root) - K[K_LEAK] * PJ - q
+        return PJ, K[K_CAP] * flow
+    return _orifice_pressure(xs, q, K), 0.0
+
+
+@njit(cache=True, inline="always")
+def _orifice_pressure(xs, q, K):
+    """The PJ at which the orifice law passes the flow q + CLK·PJ (q = AJ·DXJ).
+
+    With s = sgn(XS), a = GQ·|XS|, c = GQ/GP + CLK, b = c·PSR and w = ssqrt(1 - s·PJ/PSR)
+    the balance a·w - c·s·PJ = s·q is the quadratic b·w² ± a·w - (b + s·q) = 0 in |w|
+    (sign + where w >= 0, i.e. s·PJ <= PSR, which holds exactly when b + s·q >= 0).
+    Its non-negative root, written without cancellation, gives s·PJ = (a·w - s·q)/c."""
+    if K[K_PSR] == math.inf:  # ssqrt(1) = 1: the linear law, unlimited
+        return (K[K_GQ] * xs - q) * K[K_ILEAK]
+    s = 1.0 if xs >= 0.0 else -1.0
+    a = K[K_GQ] * abs(xs)
+    b = K[K_BLOCK]
+    d = b + s * q
+    den = a + math.sqrt(a * a + 4.0 * b * abs(d))
+    w = 2.0 * abs(d) / den if den > 0.0 else 0.0
+    if d < 0.0:
+        w = -w
+    return s * (a * w - s * q) * K[K_ILEAK]
 
 
 @njit(cache=True)
@@ -185,7 +260,10 @@ def step(XS, VS, PJ, XJ, DXJ, u_right, u_mid, u_left, k, h, K, borello):
                              K, borello, K[K_FSJ])
     XS, VS, PJ, XJ, DXJ = x
     XS, VS = end_stop(XS, VS, K[K_XSM])
-    PJ = clip(PJ, K[K_PSR])
+    if K[K_LAW] != ORIFICE and r1[7] * r1[3] > 0.0:
+        # The linear law's saturating integrator on the spool's side (_linear_capacity).
+        s = sign(r1[7])
+        PJ = s * min(s * PJ, K[K_PSR])
     XJ, DXJ = end_stop(XJ, DXJ, K[K_XJM])
     if borello:
         DXJ = halt(DXJ, fdir)
