@@ -8,6 +8,8 @@ import warnings
 from . import __version__
 from .errors import ParameterError, ServotwinError, UnitError
 from .files import check_output, json_text
+from .params import slips
+from .params.slips import with_slips
 from .units import to_si
 
 EXIT_BAD_INPUT = 2
@@ -27,7 +29,8 @@ def _model_sets():
 
 
 def load_params(args):
-    """The parameter set from the model's defaults, a file and --set overrides."""
+    """The parameter set from the model's defaults, a file and --set overrides. It is
+    kept on `args`: main() names its bare numbers in any error or warning that follows."""
     cls = _model_sets()[args.model]
     p = cls.read(args.params) if args.params else cls.default()
     changes = {}
@@ -37,6 +40,7 @@ def load_params(args):
             raise ParameterError(f"--set {item!r}: expected KEY=VALUE, e.g. GAP='1e5 mA/m'")
         changes[key.strip()] = value.strip()
     p = p.replace(**changes)
+    args.loaded = p
     if getattr(args, "ideal", False):
         if not hasattr(p, "ideal"):
             raise ParameterError(f"--ideal: the {args.model} model is linear already")
@@ -119,8 +123,14 @@ def parser():
     cmp.add_argument("--json", action="store_true", help="print the agreement as JSON")
     cmp.set_defaults(func=cmd_compare)
 
-    par = subs.add_parser("params", help="print a model's default parameter file (TOML)")
+    par = subs.add_parser("params", help="print a model's parameter file (TOML): the defaults "
+                          "or a datasheet's")
     par.add_argument("model", choices=sorted(_model_sets()))
+    par.add_argument("--datasheet", metavar="FILE",
+                     help="build the set from a datasheet (TOML: [servovalve], [cylinder] or "
+                          "[motor], [drive], [transmission], [load]; see --example-datasheet)")
+    par.add_argument("--example-datasheet", action="store_true",
+                     help="print the example datasheet shipped with servotwin (an aileron)")
     par.set_defaults(func=cmd_params)
 
     # The analysis, scale and monitoring commands live beside this file, one group each.
@@ -204,7 +214,17 @@ def _print_checks(checks):
 
 
 def cmd_params(args):
-    print(_model_sets()[args.model].default().to_toml(), end="")
+    from .params import datasheet
+
+    cls = _model_sets()[args.model]
+    if args.example_datasheet and args.datasheet:
+        raise ParameterError("params: give --datasheet FILE or --example-datasheet, not both")
+    if args.example_datasheet:
+        print(datasheet.example(args.model).read_text(encoding="utf-8"), end="")
+    elif args.datasheet:
+        print(datasheet.to_toml(cls, args.datasheet), end="")
+    else:
+        print(cls.default().to_toml(), end="")
 
 
 def cmd_paper(args):
@@ -225,20 +245,33 @@ def progress(desc, unit):
     return wrap
 
 
-def _one_line_warnings(message, category, filename, lineno, file=None, line=None):
-    print(f"servotwin: warning: {message}", file=sys.stderr)
+def _one_line_warnings(args):
+    """A warning display of one line; it names the bare numbers of the set loaded."""
+    def show(message, category, filename, lineno, file=None, line=None):
+        text = str(message)
+        if issubclass(category, UserWarning):
+            text = _with_slips(args, text)
+        print(f"servotwin: warning: {text}", file=sys.stderr)
+    return show
+
+
+def _with_slips(args, message):
+    p = getattr(args, "loaded", None)
+    return with_slips(message, p.slips(), p.names()) if p is not None else message
 
 
 def main(argv=None):
     # Scoped, so that a program calling main() gets its own warning display back.
     with warnings.catch_warnings():
-        warnings.showwarning = _one_line_warnings
+        args = argparse.Namespace()
+        warnings.showwarning = _one_line_warnings(args)
         try:
-            args = parser().parse_args(argv)
+            parser().parse_args(argv, namespace=args)
             args.func(args)
             sys.stdout.flush()  # a closed pipe shows here, inside the handler below
         except ServotwinError as exc:
-            print(f"servotwin: error: {exc}", file=sys.stderr)
+            text = _with_slips(args, str(exc)) if isinstance(exc, slips.CARRIERS) else str(exc)
+            print(f"servotwin: error: {text}", file=sys.stderr)
             return EXIT_BAD_INPUT
         except BrokenPipeError:
             # The reader (e.g. `| head`) has gone: stop quietly, as a Unix tool does.

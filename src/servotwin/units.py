@@ -23,7 +23,11 @@ def registry():
     # pint takes ~0.3 s to build its registry; only pay for it when a unit is read.
     import pint
 
-    return pint.UnitRegistry()
+    ureg = pint.UnitRegistry()
+    # As datasheets write them: a screw lead in mm/rev, a pump in gpm.
+    ureg.define("rev = revolution")
+    ureg.define("gpm = gallon / minute")
+    return ureg
 
 
 def quantity(text):

@@ -3,19 +3,32 @@
 Each field carries a `Spec` (SI unit, the unit it is shown in, a one-line description
 and its allowed range). Values may be given with units as text (``"1e4 mA/m"``); a
 bare number is SI. Files are TOML, one ``KEY = "value unit"`` line per parameter.
+
+A set remembers which values came as bare numbers through `replace` (and so --set and
+parameter files): its errors name them with their SI and usual units (params.slips).
+Setting a parameter that the configuration does not use warns (params.effect).
 """
 
+import contextvars
 import dataclasses
 import difflib
+import functools
 import math
 import os
 import tomllib
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from ..errors import InputFileError, ParameterError, ServotwinError
 from ..units import from_si, to_si
+from .effect import IneffectiveParameterWarning, inactive
+from .slips import slip_text, with_slips
+
+# The bare-number parameters ({name: hint}) of the set being built by `replace`; a set
+# built directly (EHSA(...), dataclasses.replace) has none: SI by the Python contract.
+_BARE = contextvars.ContextVar("bare", default=None)
 
 
 @dataclass(frozen=True)
@@ -89,9 +102,17 @@ class ParamSet:
     MODEL = ""
 
     def __post_init__(self):
-        for f in dataclasses.fields(self):
-            object.__setattr__(self, f.name, _check_value(f.name, getattr(self, f.name), _spec(f)))
-        self._check_relations()
+        bare = _BARE.get() or {}
+        try:
+            for f in dataclasses.fields(self):
+                object.__setattr__(self, f.name,
+                                   _check_value(f.name, getattr(self, f.name), _spec(f)))
+            self._check_relations()
+        except ServotwinError as exc:
+            if not bare:
+                raise
+            raise type(exc)(with_slips(str(exc), bare, self.names())) from None
+        object.__setattr__(self, "_bare", bare)
 
     def _check_relations(self):
         """Cross-parameter checks; subclasses add theirs."""
@@ -116,15 +137,33 @@ class ParamSet:
         return base.replace(**values)
 
     def replace(self, **values):
-        """A copy with some parameters changed; values may carry units as text."""
-        parsed = {name: _parse(type(self), name, value) for name, value in values.items()}
-        return dataclasses.replace(self, **parsed)
+        """A copy with some parameters changed; values may carry units as text. Setting
+        one that the configuration does not use (TSV of a second-order valve...) to a
+        value other than its default warns (IneffectiveParameterWarning)."""
+        cls = type(self)
+        parsed = {name: _parse(cls, name, value) for name, value in values.items()}
+        bare = {n: h for n, h in self.slips().items() if n not in values}
+        bare.update({name: _slip(cls, name, value) for name, value in values.items()
+                     if _slip(cls, name, value)})
+        token = _BARE.set({n: bare[n] for n in self.names() if n in bare})
+        try:
+            new = dataclasses.replace(self, **parsed)
+        finally:
+            _BARE.reset(token)
+        _warn_ineffective(self, new, parsed)
+        return new
+
+    def slips(self):
+        """{name: hint} of the values given as bare numbers whose usual unit is not SI:
+        ``GAP = 865 A/m (a bare number is SI; '865 mA/m'?)``."""
+        return dict(getattr(self, "_bare", {}))
 
     def far_from_default(self, factor=1e6):
         """The numeric parameters more than `factor` times away from their defaults (or
         off a zero default by more than nothing): where to look when the model they make
         is not finite."""
-        default = type(self)()
+        default = _default(type(self))
+        slips = self.slips()
         out = []
         for name in self.names():
             v, d = getattr(self, name), getattr(default, name)
@@ -132,7 +171,7 @@ class ParamSet:
                 continue
             if d == 0 or v == 0 or math.isinf(v) != math.isinf(d) or \
                     not 1 / factor <= abs(v / d) <= factor:
-                out.append(f"{name} = {v:g}")
+                out.append(slips.get(name, f"{name} = {v:g}"))
         return out
 
     def as_dict(self):
@@ -169,17 +208,63 @@ class ParamSet:
         except ServotwinError as exc:
             raise type(exc)(f"--params {name!r}: {exc}") from None
 
-    def to_toml(self):
-        """The set as TOML text, each value in its usual unit with its description."""
+    def to_toml(self, sources=None, header=()):
+        """The set as TOML text, each value in its usual unit with its description and,
+        from `sources` ({name: text}), where it came from; `header`: comment lines."""
         lines = [f"# servotwin parameters, model {self.MODEL}; a bare number is SI",
-                 f'model = "{self.MODEL}"']
+                 *(f"# {line}" for line in header), f'model = "{self.MODEL}"']
         for name in self.names():
             spec = self.spec(name)
+            if sources and name in sources:
+                lines.append(f"# {name}: {sources[name]}")
             lines.append(f"{name} = {_format(name, getattr(self, name), spec)}  # {spec.doc}")
         return "\n".join(lines) + "\n"
 
     def __str__(self):
         return self.to_toml()
+
+
+def _slip(cls, name, value):
+    """The hint for `value` of `name` if it is a bare number (or text of one) and the
+    parameter's usual unit is not SI; '' otherwise."""
+    spec = cls.spec(name)
+    if spec.choices is not None or spec.display == spec.unit or isinstance(value, bool):
+        return ""
+    if isinstance(value, str):
+        try:
+            number = float(value.strip())
+        except ValueError:
+            return ""
+        text = value.strip()
+    elif isinstance(value, (int, float, np.integer, np.floating)):
+        number, text = float(value), None
+    else:
+        return ""
+    if text is None or not math.isfinite(number):
+        text = _shortest(number) if math.isfinite(number) else str(number)
+    return slip_text(name, text, spec.unit, spec.display)
+
+
+@functools.lru_cache(maxsize=None)
+def _default(cls):
+    return cls()
+
+
+def _warn_ineffective(old, new, parsed):
+    """Warn for each parameter set here to a new value, off its default, that `new`'s
+    configuration does not use."""
+    default = _default(type(new))
+    for name in parsed:
+        value = getattr(new, name)
+        if value == getattr(default, name) or value == getattr(old, name):
+            continue
+        rule = inactive(new, name)
+        if rule is not None:
+            shown = _format(name, value, new.spec(name)).strip('"')
+            hint = new.slips().get(name)
+            warnings.warn(f"{name} = {shown} has no effect {rule.why}"
+                          + (f"; {hint}" if hint else ""),
+                          IneffectiveParameterWarning, stacklevel=3)
 
 
 def _field(cls, name):

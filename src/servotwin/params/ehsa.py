@@ -74,6 +74,13 @@ class EHSA(ParamSet):
     friction: str = friction_law()
     DV: float = stick_band()
 
+    @classmethod
+    def from_datasheet(cls, source):
+        """The set a datasheet gives (a TOML file's path or a dict of tables; DESIGN §7.1)."""
+        from .datasheet import from_datasheet
+
+        return from_datasheet(cls, source)
+
     def _check_relations(self):
         check_friction(self)
 
