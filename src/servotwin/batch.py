@@ -10,6 +10,8 @@ coordinates along `run` (SI). Its attrs carry the model, the base parameter set 
 the servotwin version, t_end, dt and the signals.
 """
 
+import dataclasses
+import math
 import types
 from collections.abc import Sequence
 
@@ -21,7 +23,9 @@ from .errors import ParameterError, SignalError
 from .models import batches, ehsa, ema, full_batch, msd_batch
 from .models import msd as msd_model
 from .params import EHSA, EMA, MSD
-from .params.base import ParamSet
+from .params import slips
+from .params.base import ParamSet, _shortest
+from .params.effect import inactive, refuse_inactive
 from .simulate import DEFAULT_DT, DEFAULT_T_END, fastest_modes, inputs, steps
 from .units import from_si, to_si
 
@@ -51,6 +55,11 @@ def simulate_batch(params, vary=None, command=None, load=None, t_end=DEFAULT_T_E
     if not isinstance(every, int) or every < 1:
         raise ParameterError(f"every = {every!r} is not allowed; use a whole number >= 1")
     base, P, coords = parameter_arrays(params, vary)
+    with slips.named(base):
+        return _simulate(base, P, coords, command, load, t_end, dt, keep, every, parallel)
+
+
+def _simulate(base, P, coords, command, load, t_end, dt, keep, every, parallel):
     runs = P.shape[0]
     n = steps(t_end, dt)
     t = np.arange(n + 1) * dt
@@ -100,6 +109,12 @@ def parameter_arrays(params, vary=None):
     P = np.array([p.to_array() for p in params])
     coords = {name: np.array([getattr(p, name) for p in params])
               for j, name in enumerate(base.names()) if np.any(P[:, j] != P[0, j])}
+    for name in coords:
+        rules = [inactive(p, name, coords) for p in params]
+        if all(rules):
+            raise ParameterError(f"params: {name} differs between the sets but has no effect "
+                                 f"{rules[0].why} in any of them, so the runs would be the "
+                                 f"same; {rules[0].instead}")
     return base, P, coords
 
 
@@ -113,6 +128,7 @@ def _from_vary(base, vary):
             raise ParameterError(f"vary {name!r}: a switch cannot be varied as an array; "
                                  "pass a list of parameter sets instead")
         values[name] = _si_array(cls, name, given)
+    refuse_inactive(base, list(values), "vary")
     lengths = {len(v) for v in values.values()}
     if len(lengths) > 1:
         raise ParameterError(f"vary: the arrays have different lengths "
@@ -131,8 +147,9 @@ def _si_array(cls, name, given):
     items = np.atleast_1d(np.asarray(given, dtype=object))
     if items.ndim != 1 or len(items) == 0:
         raise ParameterError(f"vary {name!r}: expected a non-empty 1-D array of values")
-    if all(isinstance(x, (int, float, np.integer, np.floating)) and not isinstance(x, bool)
-           for x in items):
+    bare = all(isinstance(x, (int, float, np.integer, np.floating)) and not isinstance(x, bool)
+               for x in items)
+    if bare:
         v = items.astype(float)
     else:  # text with units: read alone, the ranges and relations are checked below
         v = np.array([to_si(name, x, spec.unit) if isinstance(x, str) else float(x)
@@ -143,9 +160,12 @@ def _si_array(cls, name, given):
     if bad.any():
         first = v[np.argmax(bad)]
         shown = spec.display or spec.unit
+        slip = ""
+        if bare and spec.display != spec.unit and math.isfinite(first):
+            slip = "; " + slips.slip_text(name, _shortest(first), spec.unit, spec.display)
         raise ParameterError(f"vary {name}: {int(bad.sum())} value(s) outside the allowed "
                              f"range, e.g. {from_si(first, spec.unit, shown):g} {shown}; "
-                             f"use {spec.allowed()}")
+                             f"use {spec.allowed()}{slip}")
     return v
 
 
@@ -175,7 +195,9 @@ def _guard(base, P, coords, dt):
     module = FULL_MODELS[type(base)][0]
     row = _decoder(base)
     for r in picks:
-        stepsize.check(fastest_modes(module, base.replace(**row(P[r]))), dt, base.MODEL)
+        # SI values of the batch, not a user's: no bare-number hints, no warnings
+        run = dataclasses.replace(base, **row(P[r]))
+        stepsize.check(fastest_modes(module, run), dt, base.MODEL)
 
 
 def _decoder(base):

@@ -176,7 +176,7 @@ def cmd_equivalent(args):
           f"zeta = {eq.zeta:.4g}\nwn   = {eq.wn:.6g} rad/s")
     _print_checks(eq.checks)
     for note in eq.notes:
-        print(f"note: {note}")
+        print(f"note: {_with_slips(args, note)}")
 
 
 def cmd_compare(args):
@@ -199,7 +199,7 @@ def cmd_compare(args):
           f"limits reached: {', '.join(s['limits_reached']) or 'none'}")
     _print_checks(s["checks"])
     for note in s["notes"]:
-        print(f"note: {note}")
+        print(f"note: {_with_slips(args, note)}")
 
 
 CHECK_UNITS = {"lag": "s", "hydraulic_wn": "rad/s", "transmission_wn": "rad/s",

@@ -24,6 +24,8 @@ import numpy as np
 from .batch import simulate_batch
 from .errors import OutputFileError, ParameterError
 from .files import atomic_path, check_output
+from .params import slips
+from .params.effect import refuse_inactive
 from .simulate import DEFAULT_DT, DEFAULT_T_END, steps
 from .units import to_si
 
@@ -104,6 +106,7 @@ def tolerance(name, spec, base):
     optionally followed by ``:uniform`` or ``:normal``."""
     cls = type(base)
     _numeric(cls, name, "--tolerance")
+    refuse_inactive(base, [name], "--tolerance")
     text, _, dist = spec.partition(":")
     dist = dist.strip().lower() or "uniform"
     if dist not in DISTRIBUTIONS:
@@ -142,6 +145,13 @@ def run(base, vary, command=None, load=None, t_end=DEFAULT_T_END, dt=DEFAULT_DT,
     scheduler: None for this machine; "local" for a Dask LocalCluster of one worker
     process per core; "tcp://HOST:PORT" for a running Dask scheduler.
     """
+    refuse_inactive(base, list(vary), "vary")  # before any chunk starts
+    with slips.named(base):
+        return _run(base, vary, command, load, t_end, dt, keep, chunk, scheduler, progress,
+                    attrs)
+
+
+def _run(base, vary, command, load, t_end, dt, keep, chunk, scheduler, progress, attrs):
     import xarray as xr
 
     runs = len(next(iter(vary.values()))) if vary else 1

@@ -36,6 +36,8 @@ from .equivalence import equivalent
 from .errors import OutputFileError, ParameterError
 from .linear import accurate_dt
 from .metrics import limit_use
+from .params import slips
+from .params.effect import refuse_inactive
 from .simulate import DEFAULT_T_END, FULL_MODELS, simulate
 from .units import to_si
 
@@ -49,6 +51,9 @@ THRESHOLDS = (0.01, 0.05)
 # Default axes per model: (name, low, high) on a log scale.
 DEFAULT_AXES = {"ehsa": (("amplitude", 5e-5, 5e-3), ("TSV", 2e-5, 2e-3)),
                 "ema": (("amplitude", 5e-5, 2e-2), ("L", 5e-6, 1e-3))}
+# A second-order valve has no TSV: its lag axis is WSV, over the lags 2*ZSV/WSV
+# (ZSV = 0.7) that TSV's axis spans.
+SECOND_ORDER_LAG = ("WSV", 7e2, 7e4)
 SHOWN = {"m": (1e3, "mm"), "s": (1e3, "ms"), "N": (1e-3, "kN"), "H": (1e3, "mH"),
          "m/s": (1e3, "mm/s")}
 
@@ -108,13 +113,16 @@ def default_axes(p, n=40):
     spec = DEFAULT_AXES.get(p.MODEL)
     if spec is None:
         raise ParameterError(f"validity: no default axes for model {p.MODEL!r}; give --x, --y")
+    if getattr(p, "valve_order", 1) == 2:
+        spec = (spec[0], SECOND_ORDER_LAG)
     return tuple(axis(p, name, lo, hi, n) for name, lo, hi in spec)
 
 
 def point(p, x, y, xv, yv):
     """(params, drive, dt) of one grid point; drive maps each scenario axis to its value."""
     values = {x.name: float(xv), y.name: float(yv)}
-    q = p.replace(**{k: v for k, v in values.items() if k not in SCENARIO_AXES})
+    # The axis values are SI made here, not typed: no bare-number hints on q.
+    q = dataclasses.replace(p, **{k: v for k, v in values.items() if k not in SCENARIO_AXES})
     drive = {k: v for k, v in values.items() if k in SCENARIO_AXES} or DEFAULT_DRIVE
     return q, drive, accurate_dt(q)
 
@@ -204,8 +212,10 @@ def validity_map(p, x=None, y=None, t_end=DEFAULT_T_END, n=40):
         x, y = x or spare.pop(0), y or spare.pop(0)
     if x.name == y.name:
         raise ParameterError(f"validity: both axes are {x.name!r}; choose two different ones")
+    refuse_inactive(p, [a.name for a in (x, y) if a.name not in SCENARIO_AXES], "axis")
     cache = {}  # unit runs of the equivalent, shared by all rows
-    rows = [_row(p, x, y, yv, t_end, cache) for yv in y.values]
+    with slips.named(p):
+        rows = [_row(p, x, y, yv, t_end, cache) for yv in y.values]
     error = np.array([r[0] for r in rows])
     limits, uses = ({name: np.array([[cell[name] for cell in r[k]] for r in rows])
                      for name in rows[0][k][0]} for k in (1, 2))

@@ -27,13 +27,19 @@ def slip_text(name, text, unit, display):
     return f"{name} = {text} {unit} (a bare number is SI; '{text} {display}'?)"
 
 
+# Words of a message about what many parameters make together (the loop, its modes):
+# any bare number may be behind it.
+COMBINED = ("crossover", "Krel", "Cass", "Crel", "Kass", "mode", "equivalent", "unstable")
+
+
 def with_slips(message, slips, names):
     """`message` with the hints `slips` ({name: hint}) of the parameters it names, or
-    all of them when it names no parameter of the set (`names`); each hint once."""
+    all of them when it names none of the set's (`names`) or speaks of what they make
+    together (COMBINED); each hint once."""
     def mentions(name):
         return re.search(rf"(?<![\w.]){re.escape(name)}(?![\w])", message) is not None
 
-    if any(mentions(n) for n in names):
+    if any(mentions(n) for n in names) and not any(mentions(w) for w in COMBINED):
         chosen = [hint for n, hint in slips.items() if mentions(n)]
     else:
         chosen = list(slips.values())
