@@ -296,3 +296,18 @@ def test_half_the_hydraulic_limit_is_a_gain_margin_of_two(factor, stable):
     poly = [c * e["MJ"], c * e["CJ"] + kc * e["MJ"], kc * e["CJ"] + e["AJ"] ** 2,
             e["AJ"] * e["GQ"] * KX_90 * gap]
     assert (np.roots(poly).real.max() < 0) == stable
+
+
+def test_the_readme_datasheet_builds_and_runs(tmp_path, capsys):
+    """The README's datasheet (its ```toml block) is a valid one, and its loop bandwidth
+    is the crossover of the set it gives."""
+    import re
+    from pathlib import Path
+
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    sheet = _sheet(tmp_path, re.search(r"```toml\n(.*?)```", readme, re.DOTALL).group(1))
+    assert main(["params", "ehsa", "--datasheet", str(sheet)]) == 0
+    p = EHSA.from_datasheet(sheet)
+    assert p.PSR == pytest.approx(3000 * PSI, rel=REL)
+    cass = p.CJ + p.GP / p.GQ * p.AJ**2
+    assert p.GAP * p.GM / p.KSF * p.GP * p.AJ / cass == pytest.approx(2 * math.pi * 5, rel=5e-3)

@@ -79,15 +79,13 @@ def test_equivalence_note_carries_the_hint_only_with_a_bare_number(capsys):
 
 def test_named_wraps_errors_and_warnings():
     p = EHSA.default().replace(GAP=865)
-    with pytest.raises(StepSizeError, match=r"use dt <= 1 s; GAP = 865 A/m"):
-        with slips.named(p):
-            raise StepSizeError("dt = 2 s is unstable: use dt <= 1 s")
-    with pytest.warns(UserWarning, match=r"coarse; GAP = 865 A/m"):
-        with slips.named(p):
-            warnings.warn("coarse", UserWarning)
-    with pytest.raises(ParameterError) as info:  # names another parameter: no GAP hint
-        with slips.named(p):
-            raise ParameterError("MJ = -1 kg is not allowed")
+    with pytest.raises(StepSizeError, match=r"use dt <= 1 s; GAP = 865 A/m"), slips.named(p):
+        raise StepSizeError("dt = 2 s is unstable: use dt <= 1 s")
+    with pytest.warns(UserWarning, match=r"coarse; GAP = 865 A/m"), slips.named(p):
+        warnings.warn("coarse", UserWarning)
+    # names another parameter: no GAP hint
+    with pytest.raises(ParameterError) as info, slips.named(p):
+        raise ParameterError("MJ = -1 kg is not allowed")
     assert "GAP" not in str(info.value)
 
 

@@ -22,8 +22,7 @@ from .equivalence import RULES
 from .errors import ParameterError, SignalError
 from .models import batches, ehsa, ema, full_batch, msd_batch
 from .models import msd as msd_model
-from .params import EHSA, EMA, MSD
-from .params import slips
+from .params import EHSA, EMA, MSD, slips
 from .params.base import ParamSet, _shortest
 from .params.effect import inactive, refuse_inactive
 from .simulate import DEFAULT_DT, DEFAULT_T_END, fastest_modes, inputs, steps

@@ -245,7 +245,7 @@ def _slip(cls, name, value):
     return slip_text(name, text, spec.unit, spec.display)
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _default(cls):
     return cls()
 

@@ -9,8 +9,8 @@ than its default gets an IneffectiveParameterWarning.
 """
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 from ..errors import ParameterError
 

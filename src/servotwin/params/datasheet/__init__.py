@@ -61,10 +61,11 @@ def build(cls, source):
 
 def to_toml(cls, source):
     """The parameter file of the datasheet `source`: every parameter with its unit and,
-    in brackets, the datasheet value it came from."""
+    in a comment above it, the datasheet entries it came from."""
     p, sources, name = build(cls, source)
-    header = (f"built from {name} (DESIGN §7.{1 if cls.MODEL == 'ehsa' else 3}); above each "
-              "value, the datasheet entries it came from.",
+    section = 1 if cls.MODEL == "ehsa" else 3
+    built = f"built from {name} (DESIGN §7.{section}); above each value, the entries it came from."
+    header = (built,
               "The position loop (GAP) is not on a datasheet: [loop] GAP or bandwidth sets it.",
               "Read it back with --params.")
     return p.to_toml(sources=sources, header=header)
