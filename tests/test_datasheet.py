@@ -11,8 +11,10 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st_
 
-from servotwin import EHSA, EMA
+from servotwin import EHSA, EMA, ParameterError
 from servotwin.cli import main
 from servotwin.params.datasheet import example
 
@@ -311,3 +313,34 @@ def test_the_readme_datasheet_builds_and_runs(tmp_path, capsys):
     assert p.PSR == pytest.approx(3000 * PSI, rel=REL)
     cass = p.CJ + p.GP / p.GQ * p.AJ**2
     assert p.GAP * p.GM / p.KSF * p.GP * p.AJ / cass == pytest.approx(2 * math.pi * 5, rel=5e-3)
+
+
+def _scaled(text, factor):
+    """An amount of the datasheet ('38 L/min') times `factor`, its unit kept."""
+    number, _, unit = text.partition(" ")
+    return f"{float(number) * factor!r} {unit}"
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow,
+                                                                 HealthCheck.function_scoped_fixture])
+@given(case=st_.sampled_from(sorted(CASES)), data=st_.data())
+def test_any_valid_datasheet_prints_a_file_that_reads_back(case, data, tmp_path):
+    """Every amount scaled by its own factor in [1e-2, 1e2]: the printed file reads back
+    as the very set, bit for bit."""
+    import tomllib
+
+    cls, text, *_ = CASES[case]
+    sheet = tomllib.loads(text)
+    for table in sheet.values():
+        for key, value in table.items():
+            if isinstance(value, str) and " " in value and key != "return_pressure":
+                table[key] = _scaled(value, data.draw(st_.floats(1e-2, 1e2), label=key))
+    try:
+        p = cls.from_datasheet(sheet)
+    except ParameterError:  # e.g. a rated drop scaled past the supply: refused, named
+        return
+    out = tmp_path / "p.toml"
+    from servotwin.params.datasheet import to_toml
+
+    out.write_text(to_toml(cls, sheet))
+    assert cls.read(out) == p

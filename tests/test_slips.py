@@ -12,6 +12,8 @@ import warnings
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st_
 
 import servotwin as st
 from servotwin import EHSA, EMA, ParameterError, StepSizeError
@@ -216,3 +218,24 @@ def test_printed_datasheet_file_reads_back_without_warnings(tmp_path, capsys):
             assert cls.read(path) == cls.from_datasheet(sheet)
     assert np.isfinite(st.equivalent(EHSA.from_datasheet(sheet.with_name("ehsa_sheet.toml")))
                        .wn)
+
+
+SLIPPABLE = [(cls, name) for cls in (EHSA, EMA) for name in cls.names()
+             if cls.spec(name).choices is None and cls.spec(name).display != cls.spec(name).unit
+             and cls.spec(name).lo == 0]
+
+
+@settings(max_examples=80, deadline=None)
+@given(which=st_.sampled_from(SLIPPABLE),
+       value=st_.floats(max_value=-1e-300, allow_nan=False, allow_infinity=False),
+       as_text=st_.booleans())
+def test_any_bare_out_of_range_value_is_named_with_both_units(which, value, as_text):
+    """Below the range (every such parameter is >= 0): the error names the value in SI
+    and the usual unit, given as a number (Python) or as text (--set, a file)."""
+    cls, name = which
+    spec = cls.spec(name)
+    with pytest.raises(ParameterError) as info:
+        cls.default().replace(**{name: repr(value) if as_text else value})
+    text = str(info.value)
+    assert f" {spec.unit} (a bare number is SI; '" in text and f" {spec.display}'?)" in text
+    assert text.count("a bare number is SI") == 1

@@ -143,9 +143,9 @@ class ParamSet:
         cls = type(self)
         parsed = {name: _parse(cls, name, value) for name, value in values.items()}
         bare = {n: h for n, h in self.slips().items() if n not in values}
-        bare.update({name: _slip(cls, name, value) for name, value in values.items()
-                     if _slip(cls, name, value)})
-        token = _BARE.set({n: bare[n] for n in self.names() if n in bare})
+        given = {name: _slip(cls, name, value) for name, value in values.items()}
+        bare.update({name: hint for name, hint in given.items() if hint})
+        token = _BARE.set({n: bare[n] for n in _fields(cls) if n in bare})
         try:
             new = dataclasses.replace(self, **parsed)
         finally:
@@ -267,10 +267,15 @@ def _warn_ineffective(old, new, parsed):
                           IneffectiveParameterWarning, stacklevel=3)
 
 
+@functools.cache
+def _fields(cls):
+    return {f.name: f for f in dataclasses.fields(cls)}
+
+
 def _field(cls, name):
-    for f in dataclasses.fields(cls):
-        if f.name == name:
-            return f
+    found = _fields(cls).get(name)
+    if found is not None:
+        return found
     close = difflib.get_close_matches(name, [f.name for f in dataclasses.fields(cls)], n=3)
     hint = f"; did you mean {', '.join(close)}?" if close else f"; known: {', '.join(cls.names())}"
     raise ParameterError(f"unknown {cls.MODEL} parameter {name!r}{hint}")
