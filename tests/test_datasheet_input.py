@@ -10,6 +10,7 @@ from hypothesis import strategies as st
 
 from servotwin import EHSA, EMA, InputFileError, ParameterError, ServotwinError, UnitError
 from servotwin.cli import main
+from servotwin.params.datasheet import to_toml
 from test_datasheet import SHEET_45, SHEET_90, SHEET_EMA
 
 
@@ -145,7 +146,8 @@ HOSTILE = (st.text(max_size=30)
            | st.floats(allow_nan=True, allow_infinity=True)
            | st.integers(-10**30, 10**30)
            | st.sampled_from(["1e999 bar", "-0 Hz", "1e-320 mm", "9^9^9 m", "2**99 L/min",
-                              "1,5 bar", "3 psi/psi", "1 rad", "0x10 Hz", "4:1:1", "", " "]))
+                              "1,5 bar", "3 psi/psi", "1 rad", "0x10 Hz", "4:1:1", "", " ",
+                              '30 cm^2\n"x', "2 \\ mA", "5 mm/rev # c"]))
 
 
 @settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -162,3 +164,15 @@ def test_hostile_entry_never_crashes(which, value):
     for name in p.names():  # a set it builds is a valid one: every number in range
         v = getattr(p, name)
         assert not (isinstance(v, float) and math.isnan(v)), name
+    # and its printed file is TOML that reads back as the set
+    printed = tomllib.loads(to_toml(cls, data))
+    assert printed.pop("model") == cls.MODEL and cls.from_dict(printed) == p
+
+
+def test_an_amount_with_a_newline_or_quote_still_prints_valid_toml():
+    data = _dict(SHEET_90)
+    data["cylinder"]["area"] = '30 cm^2\n'
+    data["cylinder"]["stroke"] = "40 mm "
+    printed = tomllib.loads(to_toml(EHSA, data))
+    printed.pop("model")
+    assert EHSA.from_dict(printed) == EHSA.from_datasheet(data)

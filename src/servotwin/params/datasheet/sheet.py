@@ -6,6 +6,7 @@ taken only where the entry is a ratio (a damping ratio, a gear ratio).
 """
 
 import difflib
+import json
 import math
 import os
 import re
@@ -88,7 +89,8 @@ class Sheet:
     def text(self, table, key):
         """The entry as the datasheet wrote it, for the comments of a parameter file."""
         value = self.data[table][key]
-        return f'{key} = "{value}"' if isinstance(value, str) else f"{key} = {value!r}"
+        # JSON's quoting is TOML's basic string: a newline in the value stays inside it.
+        return f"{key} = {json.dumps(value, ensure_ascii=False)}"
 
     def get(self, table, key, default=None):
         """(value in SI, the SI unit it was read in); `default` (SI) when absent."""
