@@ -129,31 +129,28 @@ def _rates(XS, VS, PJ, XJ, DXJ, comc, dcomc, fr, K, stuck, fdir):
 
 @njit(cache=True, inline="always")
 def _linear_pressure(xs, pstar, DXJ, K):
-    """PJ of the linear law, incompressible. The limit PSR bounds the pressure the
-    supply can push on the spool's side: while the surface moves with the spool,
-    PJ = P* up to PSR that way. When the surface stands or moves against the spool (a
-    load back-driving it, or a closed spool), the spool's own pressure GP·XS is bounded
-    by PSR but the flow term is not: the fluid the surface pushes through the valve
-    meets the valve's resistance GP/GQ, whatever the pressure it takes."""
-    if xs * DXJ > 0.0:
-        s = sign(xs)
-        return s * min(s * pstar, K[K_PSR])
-    return clip(K[K_PX] * xs, K[K_PSR]) - K[K_PV] * DXJ
+    """PJ of the linear law, incompressible, with the supply's limit (docs/models.md).
+
+    On the spool's side (s = sgn XS) the supply cannot push PJ past PSR: a P* beyond
+    it rests on PSR, as in the paper. But the supply bounds only the valve's source, the
+    blocked-port pressure GP·XS: a load that back-drives the surface pushes the fluid
+    back through the valve's resistance GP/GQ, at a pressure above PSR. So when P*
+    passes PSR, PJ is the pressure with the source limited to PSR if that stays above
+    PSR, else PSR. The opposite side is not limited (no supply pushes there)."""
+    s = sign(xs)
+    if s * pstar <= K[K_PSR]:
+        return pstar
+    above = clip(K[K_PX] * xs, K[K_PSR]) - K[K_PV] * DXJ
+    return above if s * above >= K[K_PSR] else s * K[K_PSR]
 
 
 @njit(cache=True, inline="always")
 def _linear_capacity(xs, PJ, DXJ, K):
-    """(PJ, dPJ/dt) of the linear law, compressible, limited as `_linear_pressure` is:
-    while the surface moves with the spool the pressure is a saturating integrator at
-    PSR on the spool's side; otherwise the spool's blocked-port pressure is bounded by
-    PSR (its flow term by LEAK·PSR) and the pressure the surface pushes is not."""
-    if xs * DXJ > 0.0:
-        s = sign(xs)
-        pj = s * min(s * PJ, K[K_PSR])
-        rate = K[K_CAP] * (K[K_GQ] * xs - K[K_LEAK] * pj - K[K_AJ] * DXJ)
-        return pj, 0.0 if (s * pj >= K[K_PSR] and s * rate > 0.0) else rate
-    drive = clip(K[K_GQ] * xs, K[K_BLOCK])
-    return PJ, K[K_CAP] * (drive - K[K_LEAK] * PJ - K[K_AJ] * DXJ)
+    """(PJ, dPJ/dt) of the linear law, compressible: PJ a saturating integrator within
+    ±PSR (docs/models.md: a load past stall is the orifice law's to model)."""
+    pj = clip(PJ, K[K_PSR])
+    flow = K[K_GQ] * xs - K[K_LEAK] * pj - K[K_AJ] * DXJ
+    return pj, gate(pj, K[K_CAP] * flow, K[K_PSR])
 
 
 @njit(cache=True, inline="always")
@@ -260,10 +257,8 @@ def step(XS, VS, PJ, XJ, DXJ, u_right, u_mid, u_left, k, h, K, borello):
                              K, borello, K[K_FSJ])
     XS, VS, PJ, XJ, DXJ = x
     XS, VS = end_stop(XS, VS, K[K_XSM])
-    if K[K_LAW] != ORIFICE and r1[7] * r1[3] > 0.0:
-        # The linear law's saturating integrator on the spool's side (_linear_capacity).
-        s = sign(r1[7])
-        PJ = s * min(s * PJ, K[K_PSR])
+    if K[K_LAW] != ORIFICE:
+        PJ = clip(PJ, K[K_PSR])
     XJ, DXJ = end_stop(XJ, DXJ, K[K_XJM])
     if borello:
         DXJ = halt(DXJ, fdir)

@@ -42,15 +42,20 @@ def scenario(command, load, t_eval, t_end):
 def integrate(rates, y0, t_eval, rtol, atol, method, stops=()):
     """The states on `t_eval` [one row per state] from solve_ivp, from rest at t = 0.
 
-    `stops` are ideal stops (state index, limit, index of its rate): a solve that hits
-    one ends there and restarts on the stop with the rate into it lost, as the kernels'
-    ideal stops do. A state that then stays pushed into its stop (a constrained phase,
-    not an impact) is refused: the restart would end again at once.
+    `stops` are ideal stops (state index, limit, index of its rate, push): a solve that
+    hits one ends there and restarts on the stop with the rate into it lost, as the
+    kernels' ideal stops do. `push(t, y)` (or None) is the acceleration into the stop
+    of a state resting on it: while it is positive the state is held there (the rates
+    hold it; the stop's event, which would fire at once, is off) and the hold ends when
+    it falls through zero. A state pushed into a stop without a `push` (a constrained
+    phase of a stop that models impacts only) is refused.
     """
-    events = [_event(index, limit) for index, limit, _ in stops]
     y, t0, t1 = np.array(y0, dtype=float), 0.0, float(t_eval[-1])
     out = np.zeros((len(y), len(t_eval)))
+    held = None  # the stop a state rests on, pushed into it
     while True:
+        events = [_event(index, limit) if k != held else _release(push)
+                  for k, (index, limit, _, push) in enumerate(stops)]
         sol = solve_ivp(rates, (t0, t1), y, method=method, rtol=rtol, atol=atol,
                         events=events or None, dense_output=True)
         if not sol.success:
@@ -64,9 +69,21 @@ def integrate(rates, y0, t_eval, rtol, atol, method, stops=()):
         if sol.status != 1:
             return out
         hit = next(k for k, times in enumerate(sol.t_events) if len(times))
-        index, limit, rate = stops[hit]
         y, t0 = sol.y_events[hit][0].copy(), float(sol.t_events[hit][0])
+        if hit == held:  # released: the state leaves its stop
+            held = None
+            continue
+        index, limit, rate, push = stops[hit]
         y[index], y[rate] = limit, 0.0
+        held = hit if push is not None and push(t0, y) > 0 else None
+
+
+def _release(push):
+    def release(t, y):
+        return push(t, y)
+    release.terminal = True
+    release.direction = -1.0
+    return release
 
 
 def _event(index, limit):
