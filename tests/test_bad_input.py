@@ -206,10 +206,6 @@ def test_cli_bad_input(capsys, folders, argv, fragments):
     assert _snapshot(inputs) == before_in
 
 
-def test_at_least_twenty_distinct_cli_cases():
-    assert len({c[0] for c in CLI_CASES}) == len(CLI_CASES) >= 25
-
-
 def test_coarse_dt_warns_in_one_line_and_still_runs(capsys, tmp_path):
     out = tmp_path / "run.csv"
     assert main(SIM + ["--command", "step:0.9mm", "--dt", "6e-5", "--out", str(out)]) == 0

@@ -29,18 +29,24 @@ def test_current_limit_bounds_the_servovalve_current():
     assert np.max(np.abs(r["Cor"])) == pytest.approx(P.CorM, rel=1e-12)
 
 
+@pytest.mark.parametrize("sign", [1.0, -1.0])
 @pytest.mark.parametrize("law", ["borello", "karnopp"])
 @pytest.mark.parametrize("gap", ["1e4 mA/m", "1e5 mA/m"])
-def test_coulomb_friction_leaves_a_bounded_position_error(law, gap):
+def test_coulomb_friction_leaves_a_bounded_position_error(law, gap, sign):
     # At rest the active force (Krel·Err) is at most FSJ, so |Err| <= FSJ/Krel. The paper's
-    # overdamped loop (GAP = 1e4) creeps up to where Krel·Err = FDJ; the underdamped one
-    # (GAP = 1e5, ζ = 0.51) overshoots, reverses and sticks.
+    # overdamped loop (GAP = 1e4) creeps up to where Krel·Err = FDJ, from above, never
+    # past it: under Borello's law it cannot stop before; under Karnopp's it enters the
+    # band |DXJ| < DV there and creeps on at less than DV, so for at most t_end more.
+    # The underdamped one (GAP = 1e5, ζ = 0.51) overshoots, reverses and sticks.
     p = P.replace(FSJ=2000.0, FDJ=1500.0, friction=law, DV=1e-5, GAP=gap)
-    r = st.simulate(p, st.step(9e-4), t_end=0.1)
+    r = st.simulate(p, st.step(sign * 9e-4), t_end=0.1)
     krel = st.equivalent(p).msd.Krel
-    error = abs(r["Err"][-1])
-    assert error <= p.FSJ / krel * (1 + 1e-9)
-    assert error >= p.FDJ / krel * (1 - 1e-3) or np.all(np.abs(r["DXJ"][-100:]) < p.DV)
+    error = sign * r["Err"][-1]
+    assert abs(error) <= p.FSJ / krel * (1 + 1e-9)
+    assert np.all(np.abs(r["DXJ"][-100:]) < p.DV)  # at rest, or creeping within the band
+    if gap == "1e4 mA/m":
+        creep = 0.0 if law == "borello" else p.DV * 0.1
+        assert error >= p.FDJ / krel * (1 - 1e-9) - creep
     if gap == "1e5 mA/m":
         assert r.limits["sticking"] > 0.5  # stuck for most of the run
         if law == "borello":

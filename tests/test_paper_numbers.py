@@ -48,9 +48,11 @@ def test_ramp_case_lag():
 
 def test_stiff_case():
     eq, r = _msd_run("stiff")
-    final = 9e-5 * 5e8 / (5e8 + 2e8)
-    assert r["x"][-1] == pytest.approx(6.4286e-5, rel=1e-3)
+    # the equivalent's own static gain Krel/(Krel + Kass) leaves the residual error
+    assert eq.msd.Krel == pytest.approx(5e8, rel=1e-12) and eq.msd.Kass == 2e8
+    final = 9e-5 * eq.msd.Krel / (eq.msd.Krel + eq.msd.Kass)
     assert final == pytest.approx(6.4286e-5, rel=1e-4)
+    assert r["x"][-1] == pytest.approx(6.4286e-5, rel=1e-3)
     assert eq.zeta == pytest.approx(0.428, rel=1e-3)
     overshoot = (np.max(r["x"]) - final) / final
     zeta = eq.zeta

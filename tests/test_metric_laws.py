@@ -1,0 +1,93 @@
+"""The laws the response metrics obey whatever the run: exact on a piecewise-linear
+record (linear interpolation between samples is then exact), invariant to when the
+input starts and to the command's scale, NaN where a metric does not apply."""
+
+import math
+
+import numpy as np
+import pytest
+
+import servotwin as st
+from servotwin.metrics import of_result, step_metrics
+from servotwin.results import Result
+
+T0 = 0.5  # [s] the records below start here, not at 0
+# A piecewise-linear record sampled every 0.25 s, its kinks on samples: falling from 2 at
+# T0 to 0 at T0 + 1, dipping to -0.5 at T0 + 1.25, back to 0 at T0 + 2, then still.
+T = T0 + np.arange(13) * 0.25
+X = np.interp(T - T0, [0.0, 1.0, 1.25, 2.0, 3.0], [2.0, 0.0, -0.5, 0.0, 0.0])
+
+
+def test_step_metrics_are_exact_between_samples_of_a_linear_record():
+    # u = (x - 2)/(-2) = t - T0 on the fall: 10 % at T0 + 0.1 and 90 % at T0 + 0.9, both
+    # between samples. After the dip |u - 1| = |x|/2 falls linearly to 0 at T0 + 2:
+    # within 2 % from T0 + 2 - 0.04/0.5·0.75, within 5 % from T0 + 2 - 0.1/0.5·0.75,
+    # timed from the record's start.
+    m = step_metrics(T, X)
+    assert m["rise_time"] == pytest.approx(0.8, rel=1e-12)
+    assert m["settling_time_2"] == pytest.approx(2.0 - 0.04 / 0.5 * 0.75, rel=1e-12)
+    assert m["settling_time_5"] == pytest.approx(2.0 - 0.1 / 0.5 * 0.75, rel=1e-12)
+    assert m["overshoot"] == pytest.approx(0.25, rel=1e-12)
+
+
+def test_step_metrics_mirror_and_shift():
+    # x -> a - x or x -> x + b changes nothing measured on the change
+    m = step_metrics(T, X)
+    for y in (7.0 - X, X + 3.0, -X):
+        assert step_metrics(T, y) == pytest.approx(m, rel=1e-12)
+
+
+def test_no_change_gives_no_step_metrics():
+    for r in (st.simulate(st.MSD()), st.simulate(st.EHSA.default(), t_end=0.005)):
+        m = of_result(r, kind="step")
+        assert all(math.isnan(m[k]) for k in ("rise_time", "settling_time_2",
+                                              "settling_time_5", "overshoot"))
+        assert m["final"] == 0.0 and m["steady_state_error"] == 0.0
+
+
+@pytest.mark.parametrize("kind", ["command", "load"])
+def test_a_late_input_gives_the_metrics_of_one_at_zero(kind):
+    # The MSD is time-invariant: an input 10 ms late gives the same response 10 ms late,
+    # and the step metrics are timed from the input's start.
+    p = st.MSD(Kass=2e8, Krel=5e8)
+    spec = "step:0.09mm" if kind == "command" else "step:-8kN"
+    args = {kind: spec}
+    late = {kind: st.step(spec.split(":")[1], t0=0.01)}
+    now = of_result(st.simulate(p, **args, t_end=0.05))
+    then = of_result(st.simulate(p, **late, t_end=0.06))
+    for key in ("rise_time", "settling_time_2", "settling_time_5", "overshoot", "final",
+                "steady_state_error"):
+        assert then[key] == pytest.approx(now[key], rel=1e-6), key
+    assert now["rise_time"] > 0.0 and now["settling_time_2"] > 0.0
+
+
+@pytest.mark.parametrize("factor", [1e-7, 1e-3, 1.0, 1e3])
+def test_the_kind_is_decided_whatever_the_command_scale(factor):
+    # A ramp still moving at the end is a ramp, a settled step a step, at any scale: the
+    # lag and the position scale with the command, the lag time does not.
+    p = st.MSD(Krel=5e8)
+    ramp = of_result(st.simulate(p, st.ramp(0.1 * factor)))
+    assert ramp["ramp_lag"] == pytest.approx(p.Cass * 0.1 * factor / p.Krel, rel=0.01)
+    assert ramp["ramp_lag_time"] == pytest.approx(p.Cass / p.Krel, rel=0.01)
+    step = of_result(st.simulate(p, st.step(1e-3 * factor)))
+    assert math.isnan(step["ramp_lag"]) and step["final"] == pytest.approx(1e-3 * factor)
+
+
+def test_the_slope_of_a_given_command_is_its_rate_at_the_end():
+    # A ramp that starts at 10 ms: at the first samples the command is still, at the end
+    # it moves at 0.1 m/s, which is what the lag time divides by.
+    p = st.MSD(Krel=5e8)
+    command = st.ramp(0.1, t0=0.01)
+    m = of_result(st.simulate(p, command), command=command)
+    assert m["ramp_lag"] == pytest.approx(p.Cass * 0.1 / p.Krel, rel=0.01)
+    assert m["ramp_lag_time"] == pytest.approx(p.Cass / p.Krel, rel=0.01)
+
+
+def test_a_two_sample_record_is_read_as_a_step():
+    t = np.array([0.0, 1e-3])
+    r = Result("msd", st.MSD(), t, {"y": np.array([1e-3, 2e-3]), "F": np.zeros(2),
+                                    "x": np.array([0.0, 1e-3]), "v": np.zeros(2)},
+               {"y": "m", "F": "N", "x": "m", "v": "m/s"})
+    m = of_result(r)
+    assert math.isnan(m["ramp_lag"])
+    assert m["steady_state_error"] == pytest.approx(1e-3)
