@@ -5,6 +5,8 @@
 #   tools/mutation.sh metrics ehsa     only these sessions
 #   MUTATION_SAMPLE=80 tools/mutation.sh ehsa   a seeded random sample of 80 mutants
 #                                      (an estimate of the kill rate, in less time)
+#   tools/mutation.sh --survivors metrics   only the survivors of the last session, on
+#                                      the tests as they are now (after writing tests)
 #
 # Each session mutates a scratch copy of the working tree (never the tree itself, so an
 # interrupted run leaves no mutant behind), runs the module's fast test selection once
@@ -16,6 +18,11 @@
 # defined in but not the files it inlines (a mutant of components.py would otherwise
 # leave the cached EHSA and EMA kernels as they were).
 set -euo pipefail
+survivors=0
+if [ "${1:-}" = "--survivors" ]; then
+    survivors=1
+    shift
+fi
 root=$(cd "$(dirname "$0")/.." && pwd)
 work=${MUTATION_DIR:-${TMPDIR:-/tmp}/servotwin-mutation}
 if [ $# -eq 0 ]; then
@@ -33,6 +40,14 @@ for name in "$@"; do
     config="$work/$name.toml"
     session="$work/$name.sqlite"
     cat "$root/tools/mutation/$name.toml" "$root/tools/mutation/operators.toml" > "$config"
+    if [ $survivors -eq 1 ]; then
+        start=$(date +%s)
+        python "$root/tools/mutation_rerun.py" "$session" "$config"
+        cr-report --show-diff "$session" > "$work/$name.txt"
+        echo "$name (survivors run again): $(( $(date +%s) - start )) s," \
+             "$(python "$root/tools/mutation_summary.py" "$session")" | tee -a "$work/summary.txt"
+        continue
+    fi
     rm -f "$session"
     start=$(date +%s)
     cosmic-ray init "$config" "$session"
