@@ -13,20 +13,22 @@ from servotwin.results import Result
 
 T0 = 0.5  # [s] the records below start here, not at 0
 # A piecewise-linear record sampled every 0.25 s, its kinks on samples: falling from 2 at
-# T0 to 0 at T0 + 1, dipping to -0.5 at T0 + 1.25, back to 0 at T0 + 2, then still.
+# T0 to 0 at T0 + 1, dipping to -0.5 at T0 + 1.25, back up through -0.2 at T0 + 2 and
+# -0.02 at T0 + 2.25 to 0 at T0 + 2.5, then still.
 T = T0 + np.arange(13) * 0.25
-X = np.interp(T - T0, [0.0, 1.0, 1.25, 2.0, 3.0], [2.0, 0.0, -0.5, 0.0, 0.0])
+X = np.interp(T - T0, [0.0, 1.0, 1.25, 2.0, 2.25, 2.5, 3.0],
+              [2.0, 0.0, -0.5, -0.2, -0.02, 0.0, 0.0])
 
 
 def test_step_metrics_are_exact_between_samples_of_a_linear_record():
     # u = (x - 2)/(-2) = t - T0 on the fall: 10 % at T0 + 0.1 and 90 % at T0 + 0.9, both
-    # between samples. After the dip |u - 1| = |x|/2 falls linearly to 0 at T0 + 2:
-    # within 2 % from T0 + 2 - 0.04/0.5·0.75, within 5 % from T0 + 2 - 0.1/0.5·0.75,
-    # timed from the record's start.
+    # between samples. |u - 1| = |x|/2 enters the 5 % band (|x| = 0.1) and the 2 % band
+    # (|x| = 0.04) on the segment from -0.2 to -0.02, at T0 + 2 + 0.25·0.1/0.18 and
+    # T0 + 2 + 0.25·0.16/0.18, timed from the record's start; the dip overshoots by 25 %.
     m = step_metrics(T, X)
     assert m["rise_time"] == pytest.approx(0.8, rel=1e-12)
-    assert m["settling_time_2"] == pytest.approx(2.0 - 0.04 / 0.5 * 0.75, rel=1e-12)
-    assert m["settling_time_5"] == pytest.approx(2.0 - 0.1 / 0.5 * 0.75, rel=1e-12)
+    assert m["settling_time_2"] == pytest.approx(2.0 + 0.25 * 0.16 / 0.18, rel=1e-12)
+    assert m["settling_time_5"] == pytest.approx(2.0 + 0.25 * 0.1 / 0.18, rel=1e-12)
     assert m["overshoot"] == pytest.approx(0.25, rel=1e-12)
 
 
@@ -79,6 +81,16 @@ def test_the_slope_of_a_given_command_is_its_rate_at_the_end():
     p = st.MSD(Krel=5e8)
     command = st.ramp(0.1, t0=0.01)
     m = of_result(st.simulate(p, command), command=command)
+    assert m["ramp_lag"] == pytest.approx(p.Cass * 0.1 / p.Krel, rel=0.01)
+    assert m["ramp_lag_time"] == pytest.approx(p.Cass / p.Krel, rel=0.01)
+
+
+def test_the_slope_is_the_rate_arriving_at_the_last_sample():
+    # A table ramping at 0.1 m/s up to t_end and held after it: at the end it still
+    # moves (its left rate), so the run is a ramp, its lag Cass·0.1/Krel.
+    p = st.MSD(Krel=5e8)
+    command = st.table([0.0, 0.05], [0.0, 0.005])
+    m = of_result(st.simulate(p, command, t_end=0.05), command=command)
     assert m["ramp_lag"] == pytest.approx(p.Cass * 0.1 / p.Krel, rel=0.01)
     assert m["ramp_lag_time"] == pytest.approx(p.Cass / p.Krel, rel=0.01)
 

@@ -117,6 +117,14 @@ MUTANTS = [
      'u_raw = a - P[KI] * i',
      'u_raw = a + P[KI] * i',
      'tests/test_terms.py -k ema'),
+    ('metrics settling interpolation (e0 + e1)', 'src/servotwin/metrics.py',
+     '(e0 - band) / (e0 - e1)',
+     '(e0 - band) / (e0 + e1)',
+     'tests/test_metric_laws.py'),
+    ('metrics slope from the right limit', 'src/servotwin/metrics.py',
+     'command.rate(t[-1:], left=True)',
+     'command.rate(t[-1:], left=False)',
+     'tests/test_metric_laws.py'),
 ]
 
 

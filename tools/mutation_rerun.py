@@ -26,8 +26,9 @@ def main(session, config_path):
             result = mutate_and_test(item.mutations, config.test_command, config.timeout)
             db.set_result(item.job_id, result)
             m = item.mutations[0]
+            outcome = result.test_outcome or result.worker_outcome
             print(f"{k}/{len(survivors)} {m.module_path}:{m.start_pos[0]} {m.operator_name} "
-                  f"({m.occurrence}): {result.test_outcome or result.worker_outcome}", flush=True)
+                  f"({m.occurrence}): {outcome.value}", flush=True)
 
 
 if __name__ == "__main__":
