@@ -75,6 +75,16 @@ def test_the_kind_is_decided_whatever_the_command_scale(factor):
     assert math.isnan(step["ramp_lag"]) and step["final"] == pytest.approx(1e-3 * factor)
 
 
+def test_final_is_the_position_at_the_last_sample_of_a_ramp():
+    # Past its transient (e^-50 here) the MSD follows a ramp at the steady lag
+    # Cass·slope/Krel exactly: at t_end = 0.05 s it is at 0.1·0.05 - that.
+    p = st.MSD(Krel=5e8)
+    m = of_result(st.simulate(p, "ramp:0.1", t_end=0.05))
+    lag = p.Cass * 0.1 / p.Krel
+    assert m["final"] == pytest.approx(0.1 * 0.05 - lag, rel=1e-9)
+    assert m["steady_state_error"] == pytest.approx(lag, rel=1e-9)
+
+
 def test_the_slope_of_a_given_command_is_its_rate_at_the_end():
     # A ramp that starts at 10 ms: at the first samples the command is still, at the end
     # it moves at 0.1 m/s, which is what the lag time divides by.
@@ -103,3 +113,12 @@ def test_a_two_sample_record_is_read_as_a_step():
     m = of_result(r)
     assert math.isnan(m["ramp_lag"])
     assert m["steady_state_error"] == pytest.approx(1e-3)
+
+
+def test_a_limit_switched_off_is_never_used():
+    # An infinite limit gives a use of 0, however large the signal it would limit.
+    p = st.EHSA.default().replace(CorM=math.inf, XSM=math.inf, PSR=math.inf, XJM=math.inf)
+    m = of_result(st.simulate(p, "step:-5mm", t_end=0.01))
+    assert m["peak_Cor"] == pytest.approx(p.GAP * 5e-3, rel=1e-9)
+    assert m["Cor_use"] == 0.0 and m["XS_use"] == 0.0 and m["PJ_use"] == 0.0
+    assert m["XJ_use"] == 0.0 and m["peak_rate_use"] == 0.0
