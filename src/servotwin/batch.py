@@ -15,14 +15,14 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from . import __version__, signals, stepsize
+from . import __version__, memory, numbers, signals, stepsize
 from .equivalence import RULES
-from .errors import ParameterError, SignalError
+from .errors import ParameterError, ResultError, SignalError
 from .models import batches, ehsa, ema, full_batch, msd_batch
 from .models import msd as msd_model
 from .params import EHSA, EMA, MSD
 from .params.base import ParamSet
-from .simulate import DEFAULT_DT, DEFAULT_T_END, fastest_modes, inputs, steps
+from .simulate import DEFAULT_DT, DEFAULT_T_END, every_of, fastest_modes, grid, inputs
 from .units import from_si, to_si
 
 KEEPS = ("trajectory", "final", "metrics")
@@ -48,11 +48,13 @@ def simulate_batch(params, vary=None, command=None, load=None, t_end=DEFAULT_T_E
     """
     if keep not in KEEPS:
         raise ParameterError(f"keep = {keep!r} is not allowed; use one of {', '.join(KEEPS)}")
-    if not isinstance(every, int) or every < 1:
-        raise ParameterError(f"every = {every!r} is not allowed; use a whole number >= 1")
+    numbers.whole("every", every, 1)
+    runs = _runs(params, vary)
+    n, dt = grid(t_end, dt)
+    if keep == "trajectory":
+        every = every_of(every, n)
+    check_memory(params, runs, n, every, keep, command, load)
     base, P, coords = parameter_arrays(params, vary)
-    runs = P.shape[0]
-    n = steps(t_end, dt)
     t = np.arange(n + 1) * dt
     cmds = _signals(command, "command", runs)
     loads = _signals(load, "load", runs)
@@ -66,10 +68,48 @@ def simulate_batch(params, vary=None, command=None, load=None, t_end=DEFAULT_T_E
     else:
         raise TypeError(f"simulate_batch() takes EHSA, EMA or MSD parameter sets, not "
                         f"{type(base).__name__}")
+    _check_finite(base, data, coords)
     attrs = {"model": base.MODEL, "servotwin_version": __version__, "params": base.to_toml(),
              "t_end": float(t_end), "dt": float(dt), "keep": keep,
              "command": _describe(cmds), "load": _describe(loads)}
     return _dataset(base, data, coords, t[::every] if keep == "trajectory" else None, attrs)
+
+
+def _runs(params, vary):
+    """How many runs `params` and `vary` ask for, before any array is made."""
+    if isinstance(vary, dict) and vary:
+        return max(len(v) if hasattr(v, "__len__") else 1 for v in vary.values())
+    return len(params) if isinstance(params, Sequence) else 1
+
+
+def check_memory(params, runs, n, every, keep, command=None, load=None):
+    """Refuse a batch whose arrays (inputs per distinct signal, trajectories, the
+    parameters and metrics per run) would not fit, before any of them is made."""
+    base = params if isinstance(params, ParamSet) else \
+        params[0] if isinstance(params, Sequence) and params else None
+    if not isinstance(base, (EHSA, EMA, MSD)):
+        return  # parameter_arrays says what is wrong with `params`
+    channels = len(_channels(base))
+    kept = n // every + 1 if keep == "trajectory" else 1
+    distinct = max(len(s) if isinstance(s, (list, tuple)) else 1 for s in (command, load))
+    need = memory.estimate(n, kept, channels, signals=distinct, runs=runs,
+                           per_run=len(base.names()) + 2 * channels)
+    memory.check(need, f"{runs} runs of {n} steps (keep={keep!r})",
+                 "run fewer at a time, keep='metrics', raise dt or shorten t_end")
+
+
+def _check_finite(base, data, coords):
+    """Refuse a batch with a run that is not finite, naming the first such run."""
+    names = [k for k in ("final", "peak", "max_diff") if k in data] or \
+        [name for name, _, _ in _channels(base)]
+    for name in names:
+        values = np.asarray(data[name][1])
+        bad = ~np.isfinite(values.reshape(values.shape[0], -1)).all(axis=1)
+        if bad.any():
+            r = int(np.argmax(bad))
+            where = ", ".join(f"{k} = {v[r]:g}" for k, v in coords.items()) or "the base set"
+            raise ResultError(f"{base.MODEL}: run {r} ({where}) is not finite ({name}); its "
+                              "inputs are beyond what the model can compute")
 
 
 def metric_names(base):
@@ -131,12 +171,10 @@ def _si_array(cls, name, given):
     items = np.atleast_1d(np.asarray(given, dtype=object))
     if items.ndim != 1 or len(items) == 0:
         raise ParameterError(f"vary {name!r}: expected a non-empty 1-D array of values")
-    if all(isinstance(x, (int, float, np.integer, np.floating)) and not isinstance(x, bool)
-           for x in items):
+    if all(type(x) in (float, np.float64) for x in items):
         v = items.astype(float)
-    else:  # text with units: read alone, the ranges and relations are checked below
-        v = np.array([to_si(name, x, spec.unit) if isinstance(x, str) else float(x)
-                      for x in items])
+    else:  # text with units, other number types: one by one; ranges are checked below
+        v = np.array([to_si(f"vary {name}", x, spec.unit, finite=False) for x in items])
     bad = np.isnan(v) | (np.isinf(v) & ~((v > 0) & spec.allow_inf))
     bad |= (v <= spec.lo) if spec.lo_open else (v < spec.lo)
     bad |= (v > spec.hi) & ~np.isinf(v)
@@ -199,8 +237,13 @@ def _signals(given, role, runs):
         if len(given) != runs:
             raise SignalError(f"{role}: {len(given)} signals given for {runs} runs; give one "
                               "signal, or one per run")
-        return [signals.parse(s, role) for s in given]
-    return [signals.parse(given if given is not None else signals.Zero(), role)]
+        parsed = [signals.parse(s, role) for s in given]
+    else:
+        parsed = [signals.parse(given if given is not None else signals.Zero(), role)]
+    if role == "command":
+        for s in parsed:
+            signals.check_stroke(s)
+    return parsed
 
 
 def _sampled(cmds, loads, t):

@@ -47,7 +47,7 @@ def load_params(args):
 def _seconds(text):
     """An argparse type: a time, bare in s or with a unit ('10 us')."""
     try:
-        return to_si("time", text, "s")
+        return to_si("time", text, "s", finite=False)  # steps() names t_end or dt
     except UnitError:
         # argparse names the option itself; this says what was wrong with the value.
         raise argparse.ArgumentTypeError(f"{text!r} is not a time; give seconds, e.g. 1e-5 "

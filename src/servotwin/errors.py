@@ -31,3 +31,16 @@ class InputFileError(ServotwinError):
 
 class OutputFileError(ServotwinError):
     """An output path that cannot be written."""
+
+
+class ResourceError(ServotwinError):
+    """A request whose arrays would not fit the memory servotwin allows itself."""
+
+
+class ResultError(ServotwinError):
+    """A run whose results are not finite numbers: the inputs are beyond what the
+    model can compute, and no such result is written or printed as a number."""
+
+
+class DaskError(ServotwinError):
+    """A Dask scheduler that cannot be reached, or workers that are gone."""

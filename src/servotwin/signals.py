@@ -16,8 +16,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import units
+from . import numbers, units
 from .csvfile import read_rows
+from .records import MAX_POSITION
 from .errors import InputFileError, SignalError
 
 # What each role's amounts are measured in: (value, rate)
@@ -180,12 +181,10 @@ def amount(text, kinds, what="amount"):
 
     `kinds` are the SI units the amount may have, e.g. ("m", "N").
     """
-    if isinstance(text, (int, float)) and not isinstance(text, bool):
-        value, unit = float(text), None
-    elif isinstance(text, str):
+    if isinstance(text, str):
         value, unit = _parse_amount(text.strip(), kinds, what)
     else:
-        raise SignalError(f"{what}: {text!r} is not a number")
+        value, unit = numbers.real(what, text, error=SignalError, finite=False), None
     if not math.isfinite(value):
         raise SignalError(f"{what}: {text!r} is not finite")
     return value, unit
@@ -369,8 +368,26 @@ def check_role(signal, role, option=None, spec=None):
     """Refuse a force as a command or a position as a load."""
     option = option or f"--{role}"
     expected = ROLES[role][0]
+    shown = spec if spec is not None else signal
     if signal.unit not in (None, expected):
-        shown = spec if spec is not None else signal
         given = "mixes m and N" if signal.unit == "mixed" else f"is in {signal.unit}"
         raise SignalError(f"{option}: {shown!r} {given}; a {role} is in {expected}")
     return signal
+
+
+def check_stroke(signal, option="--command"):
+    """Refuse, before a run, a position command beyond any actuator's stroke, as the
+    record reader does: most likely mm read as m (a ramp grows without bound and is
+    not judged by its slope)."""
+    for part in _parts(signal):
+        peak = float(np.max(np.abs(part.v))) if isinstance(part, Table) else \
+            abs(getattr(part, "amp", 0.0))
+        if peak > MAX_POSITION:
+            raise SignalError(f"{option}: a {type(part).__name__.lower()} of {peak:g} m is "
+                              f"beyond {MAX_POSITION:g} m; is it in mm? give the unit, e.g. "
+                              f"step:{peak:g}mm or 'value [mm]' in a table's header")
+    return signal
+
+
+def _parts(signal):
+    return [q for p in signal.parts for q in _parts(p)] if isinstance(signal, Sum) else [signal]

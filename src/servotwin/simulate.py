@@ -5,8 +5,8 @@ import math
 
 import numpy as np
 
-from . import signals, stepsize
-from .errors import ParameterError, StepSizeError
+from . import memory, numbers, signals, stepsize
+from .errors import ParameterError, ResultError, StepSizeError
 from .models import ehsa as ehsa_model
 from .models import ema as ema_model
 from .models import msd as msd_model
@@ -23,16 +23,51 @@ FULL_MODELS = {EHSA: ehsa_model, EMA: ema_model}
 
 def steps(t_end, dt):
     """The number of steps of `dt` that cover `t_end`, both validated."""
+    return grid(t_end, dt)[0]
+
+
+def grid(t_end, dt):
+    """(n, dt): the n whole steps of dt that end at t_end or, when dt does not divide
+    t_end (to 1e-6 of a step), at the last step before it: a run never goes past t_end."""
     for name, value in (("t_end", t_end), ("dt", dt)):
-        if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
+        x = numbers.real(name, value, "s", error=StepSizeError, finite=False)
+        if not math.isfinite(x) or x <= 0:
             raise StepSizeError(f"{name} = {value!r} s is not allowed; use a positive time")
+    t_end, dt = float(t_end), float(dt)
     if dt > t_end:
         raise StepSizeError(f"dt = {dt:g} s is longer than t_end = {t_end:g} s")
-    n = math.ceil(t_end / dt - 1e-9)
-    if n > MAX_STEPS:
-        raise StepSizeError(f"t_end/dt = {n} steps is more than {MAX_STEPS}; "
+    ratio = t_end / dt
+    if not ratio <= MAX_STEPS:  # also an infinite ratio (1e300 / 1e-300)
+        shown = f"{math.ceil(ratio - 1e-9)}" if math.isfinite(ratio) else f"{ratio:g}"
+        raise StepSizeError(f"t_end/dt = {shown} steps is more than {MAX_STEPS}; "
                             "raise dt or shorten t_end")
-    return n
+    return max(1, math.floor(ratio + 1e-6)), dt
+
+
+def every_of(every, n):
+    """`every` checked against the run's `n` steps: at most n, so t_end is kept too."""
+    return numbers.whole("every", every, 1, max(n, 1), error=StepSizeError)
+
+
+def check_memory(n, every, channels, what):
+    """Refuse, before anything is sampled, a run whose arrays would not fit."""
+    memory.check(memory.estimate(n, n // every + 1, channels), what,
+                 "raise dt, shorten t_end or keep fewer samples with every")
+
+
+def check_finite(result):
+    """Refuse a run whose channels are not all finite: a number that is not one is
+    never written or printed."""
+    for name, values in result.channels.items():
+        bad = np.flatnonzero(~np.isfinite(values))
+        if bad.size:
+            i = bad[0]
+            suspects = ", ".join(result.params.far_from_default()) or \
+                "no parameter far from the defaults; look at the command and load"
+            raise ResultError(f"{result.model}: the run is not finite from t = "
+                              f"{result.t[i]:.6g} s ({name} = {values[i]}): the inputs are "
+                              f"beyond what the model can compute; look at {suspects}")
+    return result
 
 
 def inputs(command, load, t):
@@ -60,22 +95,25 @@ def simulate(params, command=None, load=None, t_end=DEFAULT_T_END, dt=DEFAULT_DT
     load: external load FR [N], positive opposing positive motion; the MSD sees F = -FR.
     every: keep every n-th sample.
     """
-    command = signals.parse(command if command is not None else signals.Zero(), "command")
+    command = signals.check_stroke(signals.parse(command if command is not None
+                                                 else signals.Zero(), "command"))
     load = signals.parse(load if load is not None else signals.Zero(), "load")
-    if not isinstance(every, int) or every < 1:
-        raise StepSizeError(f"every = {every!r} is not allowed; use a whole number >= 1")
-    n = steps(t_end, dt)
-    t = np.arange(n + 1) * dt
-    if isinstance(params, MSD):
-        # The exact stepping needs no midpoints.
-        return _msd(params, t, dt, _stack(command, load, t, False),
-                    _stack(command, load, t, True), every)
+    numbers.whole("every", every, 1, error=StepSizeError)
+    n, dt = grid(t_end, dt)
+    every = every_of(every, n)
     module = FULL_MODELS.get(type(params))
-    if module is None:
+    if module is None and not isinstance(params, MSD):
         raise TypeError(f"simulate() takes an EHSA, EMA or MSD parameter set, not "
                         f"{type(params).__name__}")
+    channels = len(msd_model.CHANNELS if module is None else module.CHANNELS)
+    check_memory(n, every, channels, f"t_end/dt = {n} steps keeping every {every}")
+    t = np.arange(n + 1) * dt
+    if module is None:
+        # The exact stepping needs no midpoints.
+        return check_finite(_msd(params, t, dt, _stack(command, load, t, False),
+                                 _stack(command, load, t, True), every))
     u_right, u_mid, u_left = inputs(command, load, t)
-    return _full(module, params, t, dt, u_right, u_mid, u_left, every)
+    return check_finite(_full(module, params, t, dt, u_right, u_mid, u_left, every))
 
 
 def _msd(p, t, dt, u_right, u_left, every):

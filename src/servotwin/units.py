@@ -8,6 +8,7 @@ import re
 from decimal import Decimal
 from functools import lru_cache
 
+from . import numbers
 from .errors import UnitError
 
 WRONG_DIMENSION = "has the wrong dimension"
@@ -69,23 +70,22 @@ def _angle_power(q):
     return dict(q.to_root_units().unit_items()).get("radian", 0)
 
 
-def to_si(name, value, unit):
+def to_si(name, value, unit, finite=True):
     """Return `value` in SI for the quantity `name`, whose SI unit is `unit`.
 
     `value` is a number (taken as SI already) or a string such as ``"1e4 mA/m"``.
-    A string with no unit is SI too.
+    A string with no unit is SI too. finite=False lets NaN and infinities through, for
+    callers that check the range themselves (parameter sets, where inf turns a limit off).
     """
-    if isinstance(value, bool):
-        raise UnitError(f"{name}: {value!r} is not a number; give a value in {unit}")
-    if isinstance(value, (int, float)):
-        return float(value)
     if not isinstance(value, str):
-        raise UnitError(f"{name}: {value!r} is not a number; give a value in {unit}")
+        return numbers.real(name, value, unit, error=UnitError, finite=finite)
     text = value.strip()
     try:
-        return float(text)
+        bare = float(text)
     except ValueError:
-        pass
+        bare = None
+    if bare is not None:
+        return numbers.real(name, bare, unit, error=UnitError, finite=finite)
     if "," in text:
         # pint would read the decimal comma of "1,5 mA/m" as 15 mA/m.
         raise UnitError(f"{name}: {value!r} has a comma; give one value with a decimal "
@@ -95,7 +95,7 @@ def to_si(name, value, unit):
         raise UnitError(f"{name}: cannot read {value!r} as a quantity; give a value in {unit}")
     if problem:
         raise UnitError(f"{name}: {value!r} {problem}; give a value in {unit or 'no unit'}")
-    return si
+    return numbers.real(name, si, unit, error=UnitError, finite=finite)
 
 
 UNREADABLE = "cannot be read as a quantity"

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .. import numbers
 from ..errors import InputFileError, ParameterError, ServotwinError
 from ..units import from_si, to_si
 
@@ -203,7 +204,7 @@ def _parse(cls, name, value):
     spec = _spec(_field(cls, name))
     if spec.choices is not None:
         return _parse_choice(name, value, spec)
-    return to_si(name, value, spec.unit)
+    return to_si(name, value, spec.unit, finite=False)  # the range check words inf
 
 
 def _parse_choice(name, value, spec):
@@ -237,10 +238,10 @@ def _check_value(name, value, spec):
             return _parse_choice(name, value, spec)
         return value
     if isinstance(value, str):
-        value = to_si(name, value, spec.unit)
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
+        value = to_si(name, value, spec.unit, finite=False)
+    if not numbers.is_number(value):
         raise ParameterError(f"{name}: {value!r} is not a number; use {spec.allowed()}")
-    value = float(value)
+    value = numbers.real(name, value, spec.unit, finite=False)
     if math.isnan(value) or (math.isinf(value) and not (spec.allow_inf and value > 0)):
         raise ParameterError(f"{name} = {value!r} is not allowed; use {spec.allowed()}")
     below = value <= spec.lo if spec.lo_open else value < spec.lo
@@ -258,7 +259,7 @@ def _format(name, value, spec):
         return "inf"
     text = _shortest(from_si(value, spec.unit, spec.display))
     candidate = f'"{text} {spec.display}"' if spec.display else text
-    if spec.display and to_si(name, candidate.strip('"'), spec.unit) != value:
+    if spec.display and to_si(name, candidate.strip('"'), spec.unit, finite=False) != value:
         # The conversion does not round-trip to the bit: write SI so the file reads back exactly.
         return f'"{_shortest(value)} {spec.unit}"' if spec.unit else _shortest(value)
     return candidate
