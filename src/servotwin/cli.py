@@ -2,11 +2,12 @@
 
 import argparse
 import os
+import re
 import sys
 import warnings
 
-from . import __version__
-from .errors import ParameterError, ServotwinError, UnitError
+from . import __version__, interrupt
+from .errors import OutputFileError, ParameterError, ServotwinError, UnitError
 from .files import check_output, json_text
 from .units import to_si
 
@@ -132,9 +133,9 @@ def parser():
 
 
 def _check_outputs(args):
-    if args.out:
+    if args.out is not None:
         check_output(args.out)
-    if args.plot:
+    if args.plot is not None:
         check_output(args.plot, PLOT_FORMATS, "--plot")
 
 
@@ -229,17 +230,66 @@ def _one_line_warnings(message, category, filename, lineno, file=None, line=None
     print(f"servotwin: warning: {message}", file=sys.stderr)
 
 
+def input_paths(args):
+    """The files a command reads: --params, a record, the tables of csv: signals."""
+    paths = [getattr(args, name, None) for name in ("params", "record")]
+    for option in ("command", "load"):
+        spec = getattr(args, option, None)
+        if isinstance(spec, str):
+            paths += [m.group(1).strip() for m in _CSV.finditer(spec)]
+    return [p for p in paths if p]
+
+
+_CSV = re.compile(r"csv:(.*?)(?=\+(?:step|ramp|sine|chirp|csv):|$)")
+
+
+def check_paths(args):
+    """Before any work: no output may name an input (it would be replaced), and an
+    output given as '' is refused rather than silently not written."""
+    outputs = {f"--{name}": getattr(args, name) for name in ("out", "plot")
+               if isinstance(getattr(args, name, None), str)}
+    for option, path in outputs.items():
+        if not path.strip():
+            raise OutputFileError(f"{option}: an empty name; give a file or folder name")
+        for source in input_paths(args):
+            if _same(path, source):
+                raise OutputFileError(f"{option} {path!r} names an input ({source!r}); "
+                                      "give another name: an input is never overwritten")
+
+
+def _same(a, b):
+    try:
+        return os.path.samefile(a, b)
+    except OSError:  # one of them does not exist (yet)
+        return os.path.realpath(a) == os.path.realpath(b)
+
+
+def _beyond_float(exc):
+    return (f"the computation went beyond the float range ({type(exc).__name__}: {exc}); "
+            "the inputs are beyond what the models can compute: look at the values far "
+            "from the defaults")
+
+
 def main(argv=None):
     # Scoped, so that a program calling main() gets its own warning display back.
-    with warnings.catch_warnings():
+    with warnings.catch_warnings(), interrupt.handled():
         warnings.showwarning = _one_line_warnings
         try:
             args = parser().parse_args(argv)
+            check_paths(args)
             args.func(args)
             sys.stdout.flush()  # a closed pipe shows here, inside the handler below
         except ServotwinError as exc:
             print(f"servotwin: error: {exc}", file=sys.stderr)
             return EXIT_BAD_INPUT
+        except (OverflowError, ZeroDivisionError, FloatingPointError) as exc:
+            # Allowed values whose combination overflows a float: bad input all the same.
+            print(f"servotwin: error: {_beyond_float(exc)}", file=sys.stderr)
+            return EXIT_BAD_INPUT
+        except interrupt.Interrupted as exc:
+            # Every `finally` has run: temporaries are gone, folder outputs dropped.
+            print(f"servotwin: interrupted ({exc}); no output was written", file=sys.stderr)
+            return exc.status
         except BrokenPipeError:
             # The reader (e.g. `| head`) has gone: stop quietly, as a Unix tool does.
             os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())

@@ -105,7 +105,9 @@ def _hz(w):
 
 def cmd_validity(args):
     from . import validity
+    from .files import check_folder
 
+    check_folder(args.out)  # before the map is computed
     p = load_params(args)
     x = validity.parse_axis(p, args.x, args.n) if args.x else None
     y = validity.parse_axis(p, args.y, args.n) if args.y else None

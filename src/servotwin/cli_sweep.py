@@ -10,6 +10,7 @@ compiled kernel); --out gets one row per run with the varied parameters.
 """
 
 import argparse
+import os
 import sys
 import time
 
@@ -19,6 +20,7 @@ from . import cli, sweep
 from .batch import metric_names
 from .errors import ParameterError
 from .files import check_output
+from .simulate import steps
 
 MODELS = ("ehsa", "ema", "msd")
 
@@ -73,9 +75,10 @@ def cmd_sweep(args):
     base = cli.load_params(args)
     axes, vary, attrs = _runs(args, base)
     metrics = _metrics(args, base)
+    long = _announce(base, vary, args)
     start = time.perf_counter()
     ds = sweep.run(base, vary, args.command, args.load, args.t_end, args.dt, chunk=args.chunk,
-                   scheduler=args.scheduler, progress=sys.stderr.isatty(), attrs=attrs)
+                   scheduler=args.scheduler, progress=sys.stderr.isatty() or long, attrs=attrs)
     seconds = time.perf_counter() - start
     if args.out:
         sweep.write(ds, args.out)
@@ -88,6 +91,23 @@ def cmd_sweep(args):
         unit = ds[name].attrs.get("units", "")
         unit = "" if unit == "1" else f" {unit}"  # "1": a ratio, as CF writes it
         print(f"{name}: min {v.min():.6g}, median {np.median(v):.6g}, max {v.max():.6g}{unit}")
+
+
+LONG = 10.0  # [s] a sweep expected to take longer says so and shows its progress
+
+
+def _announce(base, vary, args):
+    """For a long sweep, one line on stderr with its size and expected duration (a
+    terminal or not); True when it is long."""
+    runs = len(next(iter(vary.values()))) if vary else 1
+    n = steps(args.t_end, args.dt)
+    cores = os.cpu_count() or 1
+    seconds = runs * n * 0.5 / sweep.RUN_STEPS_PER_TASK.get(base.MODEL, 2e7) / cores
+    if seconds <= LONG:
+        return False
+    print(f"servotwin: sweep: {runs} runs of {n} steps, about {seconds:.2g} s on {cores} "
+          "cores here (Ctrl-C stops it cleanly)", file=sys.stderr)
+    return True
 
 
 def _runs(args, base):

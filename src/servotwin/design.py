@@ -89,7 +89,10 @@ def gains(p, wn, zeta, damping="GAS"):
         raise ParameterError(f"design: {p.MODEL!r} has no gains; use a full model "
                              f"({', '.join(c.MODEL for c in FULL_MODELS)})")
     k, cass0, m, kass = affine_map(p)
-    krel = m * wn**2 - kass
+    krel = m * wn * wn - kass
+    if not math.isfinite(krel):
+        raise ParameterError(f"wn = {wn:g} rad/s is not allowed: the stiffness it needs, "
+                             f"M·wn² with M = {m:.4g} kg, is beyond the float range")
     if krel <= 0:
         raise ParameterError(f"wn = {wn:g} rad/s is not allowed: the load stiffness alone gives "
                              f"sqrt(Kass/M) = {math.sqrt(kass / m):.4g} rad/s; ask for more")

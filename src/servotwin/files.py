@@ -1,14 +1,24 @@
-"""Output files are written whole or not at all: into a temporary file beside the
-target, then renamed over it."""
+"""Output files are written whole or not at all: into a temporary file (or folder)
+beside the target, then renamed over it; with the permissions the user's umask gives,
+as any other program's files."""
 
 import contextlib
 import math
 import os
+import shutil
 import tempfile
 
+from . import interrupt
 from .errors import OutputFileError
 
 FORMATS = {".csv", ".parquet"}
+
+
+def umask():
+    """The process's umask (read by setting it and setting it back)."""
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
 
 
 @contextlib.contextmanager
@@ -21,9 +31,11 @@ def atomic_path(path):
     suffix = os.path.splitext(path)[1]
     tmp = None
     try:
-        fd, tmp = tempfile.mkstemp(prefix=".servotwin-", suffix=suffix, dir=folder)
+        with interrupt.deferred():  # a signal here would leave a temporary nobody knows
+            fd, tmp = tempfile.mkstemp(prefix=".servotwin-", suffix=suffix, dir=folder)
         os.close(fd)
         yield tmp
+        os.chmod(tmp, 0o666 & ~umask())  # mkstemp makes 0600
         os.replace(tmp, path)
     except OSError as exc:
         raise OutputFileError(f"output {path!r} cannot be written: {exc.strerror or exc}") from None
@@ -32,8 +44,58 @@ def atomic_path(path):
             os.remove(tmp)
 
 
+def check_folder(path, what="--out"):
+    """Refuse, before any work, an output folder that cannot be made or written: its
+    parent must exist (missing parents are not made, as for files), and it must be a
+    folder if it exists."""
+    path = os.fspath(path)
+    if not path.strip():
+        raise OutputFileError(f"{what}: an empty name; give a folder")
+    parent = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(parent):
+        raise OutputFileError(f"{what}: folder {parent!r} does not exist")
+    if os.path.exists(path) and not os.path.isdir(path):
+        raise OutputFileError(f"{what}: {path!r} is a file; give a folder")
+    target = path if os.path.isdir(path) else parent
+    if not os.access(target, os.W_OK):
+        raise OutputFileError(f"{what}: folder {target!r} is not writable")
+    return path
+
+
+@contextlib.contextmanager
+def atomic_folder(path, what="--out"):
+    """Yield a temporary folder to fill; on success its files are put in `path` (made
+    if it does not exist), all of them or, on an error or an interrupt, none."""
+    path = check_folder(path, what)
+    parent = os.path.dirname(os.path.abspath(path))
+    tmp = None
+    try:
+        with interrupt.deferred():
+            tmp = tempfile.mkdtemp(prefix=".servotwin-", dir=parent)
+        yield tmp
+        with interrupt.deferred():
+            _commit(tmp, path)
+    except OSError as exc:
+        raise OutputFileError(f"{what} {path!r} cannot be written: {exc.strerror or exc}") from None
+    finally:
+        if tmp is not None and os.path.exists(tmp):
+            shutil.rmtree(tmp, ignore_errors=True)
+
+
+def _commit(tmp, path):
+    if not os.path.exists(path):
+        os.chmod(tmp, 0o777 & ~umask())  # mkdtemp makes 0700
+        os.rename(tmp, path)
+        return
+    for name in sorted(os.listdir(tmp)):
+        os.replace(os.path.join(tmp, name), os.path.join(path, name))
+
+
 def check_output(path, allowed=FORMATS, what="--out"):
     """Refuse an output path whose kind we cannot write, before any work is done."""
+    if not os.fspath(path).strip():
+        raise OutputFileError(f"{what}: an empty name; give a file name ending in one of "
+                              f"{', '.join(sorted(allowed))}")
     ext = os.path.splitext(os.fspath(path))[1].lower()
     if ext not in allowed:
         raise OutputFileError(f"{what}: {os.fspath(path)!r} must end in one of "

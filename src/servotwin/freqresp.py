@@ -21,7 +21,7 @@ from scipy.optimize import brentq
 
 from . import linear, signals
 from .equivalence import equivalent, rate_limit
-from .errors import SignalError
+from .errors import ParameterError, SignalError
 from .params import MSD
 from .simulate import simulate
 
@@ -112,7 +112,13 @@ def default_band(p):
     eq = equivalent(p)
     m = eq.msd
     slow = float(np.min(np.abs(np.roots([m.M, m.Cass + m.Crel, m.Kass + m.Krel]))))
-    return min(eq.wn / 50.0, slow / 10.0), 5.0 * eq.wn
+    lo, hi = min(eq.wn / 50.0, slow / 10.0), 5.0 * eq.wn
+    if not (0.0 < lo < hi < math.inf):
+        suspects = ", ".join(p.far_from_default()) or "the parameters"
+        raise ParameterError(f"{p.MODEL}: the equivalent's poles ({slow:.3g} rad/s slowest, "
+                             f"wn = {eq.wn:.3g} rad/s) give no frequency band to sweep; "
+                             f"look at {suspects}")
+    return lo, hi
 
 
 def linear_curves(p, w):

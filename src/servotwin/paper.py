@@ -12,7 +12,7 @@ from importlib import resources
 
 from .compare import compare
 from .errors import OutputFileError
-from .files import json_text, write_table, write_text
+from .files import atomic_folder, json_text, write_table, write_text
 from .params import EHSA, EMA
 
 MODELS = {"ehsa": EHSA, "ema": EMA}
@@ -50,21 +50,19 @@ def run(out, fmt="png", models=tuple(MODELS), progress=None):
     if fmt not in FIGURE_FORMATS:
         raise OutputFileError(f"--format {fmt!r} is not allowed; use one of "
                               f"{', '.join(FIGURE_FORMATS)}")
-    try:
-        os.makedirs(out, exist_ok=True)
-    except OSError as exc:
-        raise OutputFileError(f"--out {os.fspath(out)!r} cannot be made: {exc.strerror}") from None
     jobs = [(model, case) for model in models for case in cases()]
     rows = []
-    for model, case in (progress(jobs) if progress else jobs):
-        cmp = case.run(model)
-        stem = os.path.join(out, f"{model}_{case.name}")
-        cmp.plot(f"{stem}.{fmt}", title=f"{model.upper()}: {case.title}\n(paper figs. "
-                                        f"{case.figures})")
-        write_table(cmp.to_pandas(), f"{stem}.csv")
-        rows.append({"model": model, "case": case.name, **cmp.summary()})
-    write_text(json_text({"cases": rows}) + "\n", os.path.join(out, "summary.json"))
-    write_text(table(rows), os.path.join(out, "summary.md"))
+    # Whole or not at all: an error or an interrupt leaves no figure without its CSV.
+    with atomic_folder(out) as folder:
+        for model, case in (progress(jobs) if progress else jobs):
+            cmp = case.run(model)
+            stem = os.path.join(folder, f"{model}_{case.name}")
+            cmp.plot(f"{stem}.{fmt}", title=f"{model.upper()}: {case.title}\n(paper figs. "
+                                            f"{case.figures})")
+            write_table(cmp.to_pandas(), f"{stem}.csv")
+            rows.append({"model": model, "case": case.name, **cmp.summary()})
+        write_text(json_text({"cases": rows}) + "\n", os.path.join(folder, "summary.json"))
+        write_text(table(rows), os.path.join(folder, "summary.md"))
     return rows
 
 

@@ -18,8 +18,8 @@ import numpy as np
 
 from . import numbers, units
 from .csvfile import read_rows
-from .records import MAX_POSITION
 from .errors import InputFileError, SignalError
+from .records import MAX_POSITION
 
 # What each role's amounts are measured in: (value, rate)
 ROLES = {"command": ("m", "m/s"), "load": ("N", "N/s")}

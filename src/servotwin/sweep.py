@@ -15,14 +15,17 @@ parameter set, the servotwin version, the seed and the tolerances.
 
 import math
 import os
+import re
 import sys
+import time
 import zlib
 from dataclasses import dataclass
 
 import numpy as np
 
-from .batch import simulate_batch
-from .errors import OutputFileError, ParameterError
+from . import memory
+from .batch import _si_array, simulate_batch
+from .errors import DaskError, OutputFileError, ParameterError
 from .files import atomic_path, check_output
 from .simulate import DEFAULT_DT, DEFAULT_T_END, steps
 from .units import to_si
@@ -33,6 +36,7 @@ DISTRIBUTIONS = ("uniform", "normal")
 RUN_STEPS_PER_TASK = {"ehsa": 1e7, "ema": 1e7, "msd": 3e8}
 OUTPUTS = {".nc", ".parquet", ".csv"}
 FIGURES = {".png", ".svg", ".pdf"}
+METRICS_HELD = 16  # metrics and limit fractions kept per run, at most
 
 
 # sweep axes ------------------------------------------------------------------------
@@ -54,6 +58,7 @@ def axis(name, spec, cls):
     if count < 1:
         raise ParameterError(f"--vary {name}={spec!r}: N = {parts[-1]!r} must be a whole "
                              "number >= 1")
+    check_runs(count, 1, f"--vary {name}={spec!r}")
     start, stop = _value(cls, name, parts[0]), _value(cls, name, parts[1])
     if scale == "log":
         if start <= 0 or stop <= 0:
@@ -76,6 +81,8 @@ def _value(cls, name, text):
 def grid(axes):
     """The full grid of `axes` ({name: values}) as vary arrays, the last axis fastest."""
     names = list(axes)
+    check_runs(math.prod(len(axes[n]) for n in names), len(names),
+               f"a grid of {' x '.join(str(len(axes[n])) for n in names)} runs")
     mesh = np.meshgrid(*(np.asarray(axes[n], float) for n in names), indexing="ij")
     return {n: m.ravel() for n, m in zip(names, mesh)}
 
@@ -119,9 +126,9 @@ def tolerance(name, spec, base):
                                  "percentage") from None
     else:
         width = _value(cls, name, text)
-    if not math.isfinite(width) or width < 0:
-        raise ParameterError(f"--tolerance {name}={spec!r}: the width must be finite and "
-                             ">= 0")
+    if not math.isfinite(width) or width < 0 or not math.isfinite(abs(nominal) + 2 * width):
+        raise ParameterError(f"--tolerance {name}={spec!r}: the width must be finite, "
+                             ">= 0 and keep the draws within the float range")
     return Tolerance(name, width, dist)
 
 
@@ -131,20 +138,28 @@ def monte_carlo(base, tolerances, samples, seed):
         raise ParameterError(f"--samples {samples!r}: use a whole number >= 1")
     if not isinstance(seed, int) or seed < 0:
         raise ParameterError(f"--seed {seed!r}: use a whole number >= 0")
+    check_runs(samples, len(tolerances), f"--samples {samples}")
     return {t.name: t.draw(getattr(base, t.name), samples, seed) for t in tolerances}
 
 
 # running ---------------------------------------------------------------------------
 def run(base, vary, command=None, load=None, t_end=DEFAULT_T_END, dt=DEFAULT_DT,
-        keep="metrics", chunk=None, scheduler=None, progress=False, attrs=None):
+        keep="metrics", chunk=None, scheduler=None, progress=False, attrs=None, deadline=None):
     """All runs of `vary` ({name: values}, one per run) over `base`, in chunks.
 
     scheduler: None for this machine; "local" for a Dask LocalCluster of one worker
     process per core; "tcp://HOST:PORT" for a running Dask scheduler.
+    deadline: the longest [s] a Dask sweep may take (default task_deadline); a sweep
+    whose workers are all gone stops after WORKERS_GRACE seconds with a DaskError.
     """
     import xarray as xr
 
+    if scheduler is not None:
+        scheduler_address(scheduler)  # a malformed address fails before any work
     runs = len(next(iter(vary.values()))) if vary else 1
+    check_runs(runs, len(vary), f"{runs} runs")
+    for name, values in vary.items():  # every run's values, before the first chunk runs
+        _si_array(type(base), name, values)
     size = chunk or chunk_size(base, t_end, dt)
     if not isinstance(size, int) or size < 1:
         raise ParameterError(f"--chunk {size!r}: use a whole number >= 1")
@@ -154,16 +169,28 @@ def run(base, vary, command=None, load=None, t_end=DEFAULT_T_END, dt=DEFAULT_DT,
     if scheduler is None:
         parts = [_chunk(base, part, *args, True) for part in _bar(jobs, progress, runs)]
     else:
-        parts = _on_dask(scheduler, base, jobs, args, progress, runs)
+        parts = _on_dask(scheduler, base, jobs, args, progress, runs, deadline)
     ds = xr.concat(parts, dim="run") if len(parts) > 1 else parts[0]
     ds = ds.assign_coords(run=np.arange(runs))  # xr.concat keeps the first part's attrs
     ds.attrs.update(attrs or {})
     return ds
 
 
+def check_runs(runs, varied, what):
+    """Refuse, before any array of them is made, more runs than the memory holds: per
+    run its varied values, its metrics, their gathered and written copies."""
+    memory.check(memory.estimate(0, runs=runs, per_run=3 * (varied + METRICS_HELD)), what,
+                 "ask for fewer runs, or run the sweep in parts")
+
+
 def chunk_size(base, t_end, dt):
     """Runs per chunk: about half a second of a core."""
     return max(1, int(RUN_STEPS_PER_TASK.get(base.MODEL, 2e7) // steps(t_end, dt)))
+
+
+def _interval():
+    """Seconds between progress updates: live on a terminal, sparse in a log file."""
+    return 0.1 if sys.stderr.isatty() else 10.0
 
 
 def _chunk(base, vary, command, load, t_end, dt, keep, parallel):
@@ -174,41 +201,127 @@ def _chunk(base, vary, command, load, t_end, dt, keep, parallel):
 def _bar(jobs, progress, runs):
     from tqdm import tqdm
 
-    bar = tqdm(total=runs, unit="run", desc="sweep", file=sys.stderr, disable=not progress)
+    bar = tqdm(total=runs, unit="run", desc="sweep", file=sys.stderr, disable=not progress,
+               mininterval=_interval())
     for job in jobs:
         yield job
         bar.update(len(next(iter(job.values()))) if job else 1)
     bar.close()
 
 
-def _on_dask(scheduler, base, jobs, args, progress, runs):
-    from distributed import Client, LocalCluster, as_completed
+def _on_dask(scheduler, base, jobs, args, progress, runs, deadline=None):
+    from distributed import Client, LocalCluster
     from tqdm import tqdm
 
+    address = scheduler_address(scheduler)
     cluster = None
-    if scheduler == "local":
+    if address == "local":
         cluster = LocalCluster(n_workers=os.cpu_count() or 1, threads_per_worker=1,
                                processes=True, dashboard_address=None)
         client = Client(cluster)
-    elif scheduler.startswith("tcp://"):
-        try:
-            client = Client(scheduler, timeout="10s")
-        except OSError as exc:
-            raise ParameterError(f"--scheduler {scheduler!r}: cannot reach it ({exc})") from None
     else:
-        raise ParameterError(f"--scheduler {scheduler!r}: use 'local' or tcp://HOST:PORT")
+        try:
+            client = Client(address, timeout=f"{CONNECT_TIMEOUT}s")
+        except OSError as exc:
+            raise DaskError(f"--scheduler {scheduler!r}: cannot reach it ({exc})") from None
     try:
         futures = [client.submit(_chunk, base, part, *args, False, pure=False)
                    for part in jobs]
+        if deadline is None:
+            deadline = task_deadline(base, args[2], args[3], runs, len(jobs))
         with tqdm(total=runs, unit="run", desc="sweep (dask)", file=sys.stderr,
-                  disable=not progress) as bar:
-            for future in as_completed(futures):
-                bar.update(future.result().sizes["run"])
+                  disable=not progress, mininterval=_interval()) as bar:
+            _gather(client, futures, deadline, scheduler, bar)
         return [f.result() for f in futures]
     finally:
         client.close()
         if cluster is not None:
             cluster.close()
+
+
+CONNECT_TIMEOUT = 10  # [s] for a scheduler to answer
+WORKERS_GRACE = 10  # [s] a sweep waits for a worker when none is left, then stops
+POLL = 1.0  # [s]
+
+
+def task_deadline(base, t_end, dt, runs, tasks):
+    """The longest a Dask sweep may take [s]: a generous 20 times the run-steps at one
+    core's pace (RUN_STEPS_PER_TASK per half second), plus a minute for the start."""
+    run_steps = runs * steps(t_end, dt)
+    return 60.0 + 20.0 * 0.5 * run_steps / RUN_STEPS_PER_TASK.get(base.MODEL, 2e7)
+
+
+def _gather(client, futures, deadline, scheduler, bar):
+    """Wait for the futures; stop with one line when the workers are gone or the
+    deadline has passed (a killed worker without a nanny would leave them pending)."""
+    from distributed import wait
+
+    start = time.monotonic()
+    pending, done_runs, alone_since = set(futures), 0, None
+    while pending:
+        try:
+            done, pending = wait(pending, timeout=POLL, return_when="FIRST_COMPLETED")
+        except TimeoutError:  # nothing finished within POLL
+            done = ()
+        for future in done:
+            size = future.result().sizes["run"]  # a task's own error is raised here
+            bar.update(size)
+            done_runs += size
+        now = time.monotonic()
+        if pending and not client.scheduler_info().get("workers"):
+            alone_since = alone_since or now
+            if now - alone_since > WORKERS_GRACE:
+                raise DaskError(f"--scheduler {scheduler!r}: the Dask workers are gone (none "
+                                f"for {WORKERS_GRACE} s) with {len(pending)} of "
+                                f"{len(futures)} tasks left; restart the workers and run "
+                                "again")
+        else:
+            alone_since = None
+        if pending and now - start > deadline:
+            raise DaskError(f"--scheduler {scheduler!r}: {len(pending)} of {len(futures)} "
+                            f"tasks not done within the deadline of {deadline:.0f} s; are "
+                            "the workers busy or stuck?")
+
+
+_HOST = re.compile(r"^(?=.{1,253}$)([A-Za-z0-9]([A-Za-z0-9-]{0,61}[A-Za-z0-9])?)"
+                   r"(\.[A-Za-z0-9]([A-Za-z0-9-]{0,61}[A-Za-z0-9])?)*$")
+
+
+def scheduler_address(text):
+    """'local', or tcp://HOST:PORT checked (a valid host name or IP address, a port in
+    1-65535) so that a malformed address fails at once, in one line."""
+    allowed = "use 'local' or tcp://HOST:PORT, e.g. tcp://10.0.0.5:8786"
+    if not isinstance(text, str):
+        raise ParameterError(f"--scheduler {text!r}: {allowed}")
+    if text == "local":
+        return text
+    m = re.fullmatch(r"tcp://(\[[^\]]*\]|[^:/\[\]]*):([0-9]{1,5})/?", text)
+    if not m:
+        raise ParameterError(f"--scheduler {text!r}: {allowed}")
+    host, port = m.group(1), int(m.group(2))
+    if not 1 <= port <= 65535:
+        raise ParameterError(f"--scheduler {text!r}: port {port} is not in 1-65535")
+    if not _valid_host(host):
+        raise ParameterError(f"--scheduler {text!r}: {host!r} is not a host name or an IP "
+                             "address")
+    return text
+
+
+def _valid_host(host):
+    import ipaddress
+
+    if host.startswith("["):
+        try:
+            return ipaddress.ip_address(host[1:-1]).version == 6
+        except ValueError:
+            return False
+    if re.fullmatch(r"[0-9.]+", host):  # all digits and dots: must be an IPv4 address
+        try:
+            ipaddress.IPv4Address(host)
+            return True
+        except ValueError:
+            return False
+    return bool(_HOST.match(host))
 
 
 # files and figures -------------------------------------------------------------------

@@ -33,7 +33,7 @@ import numpy as np
 from . import signals
 from .compare import Comparison
 from .equivalence import equivalent
-from .errors import OutputFileError, ParameterError
+from .errors import ParameterError
 from .linear import accurate_dt
 from .metrics import limit_use
 from .simulate import DEFAULT_T_END, FULL_MODELS, simulate
@@ -311,14 +311,11 @@ def plot_map(m, path=None):
 
 def write(m, out):
     """validity.png, validity.csv and boundary.txt into the folder `out`."""
-    from .files import write_table, write_text
+    from .files import atomic_folder, write_table, write_text
 
-    try:
-        os.makedirs(out, exist_ok=True)
-    except OSError as exc:
-        raise OutputFileError(f"--out {os.fspath(out)!r} cannot be made: {exc.strerror}") from None
-    m.plot(os.path.join(out, "validity.png"))
-    write_table(m.to_pandas(), os.path.join(out, "validity.csv"))
     text = "\n".join(boundary_text(m, t) for t in THRESHOLDS) + "\n"
-    write_text(text, os.path.join(out, "boundary.txt"))
+    with atomic_folder(out) as folder:  # whole or not at all
+        m.plot(os.path.join(folder, "validity.png"))
+        write_table(m.to_pandas(), os.path.join(folder, "validity.csv"))
+        write_text(text, os.path.join(folder, "boundary.txt"))
     return text

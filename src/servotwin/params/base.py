@@ -16,6 +16,7 @@ import numpy as np
 
 from .. import numbers
 from ..errors import InputFileError, ParameterError, ServotwinError
+from ..readers import MAX_PARAMS_BYTES, read_text
 from ..units import from_si, to_si
 
 
@@ -152,13 +153,15 @@ class ParamSet:
     def read(cls, path, base=None):
         """Read a TOML parameter file; keys it leaves out keep their `base` values."""
         name = os.fspath(path)
+        text = read_text(name, "--params: TOML file", MAX_PARAMS_BYTES)
         try:
-            with open(path, "rb") as fh:
-                data = tomllib.load(fh)
-        except FileNotFoundError:
-            raise InputFileError(f"--params: file {name!r} does not exist") from None
-        except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
-            raise InputFileError(f"--params: cannot read {name!r} as TOML: {exc}") from None
+            data = tomllib.loads(text)
+        except RecursionError:  # arrays or tables nested thousands deep
+            raise InputFileError(f"--params: cannot read {name!r} as TOML: nested too "
+                                 "deep") from None
+        except ValueError as exc:  # TOMLDecodeError, or an integer of over 4300 digits
+            reason = str(exc).splitlines()[0][:200]
+            raise InputFileError(f"--params: cannot read {name!r} as TOML: {reason}") from None
         model = data.pop("model", cls.MODEL)
         if model != cls.MODEL:
             raise ParameterError(
