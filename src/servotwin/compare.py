@@ -6,6 +6,7 @@ import numpy as np
 
 from . import signals
 from .equivalence import equivalent
+from .errors import ResultError
 from .metrics import of_result
 from .simulate import DEFAULT_DT, DEFAULT_T_END, simulate
 
@@ -81,4 +82,18 @@ def compare(params, command=None, load=None, t_end=DEFAULT_T_END, dt=DEFAULT_DT,
     eq = equivalent(params)
     full = simulate(params, command, load, t_end, dt, every)
     msd = simulate(eq.msd, command, load, t_end, dt, every)
-    return Comparison(full, msd, eq, command)
+    return check_finite(Comparison(full, msd, eq, command))
+
+
+def check_finite(cmp):
+    """Refuse an agreement that is not a number (two finite runs whose difference
+    overflows): it is never printed or written as one."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        errors = {"max_rel_diff": cmp.max_rel_diff, "nrmse": cmp.nrmse}
+    for name, value in errors.items():
+        if not np.isfinite(value):
+            raise ResultError(f"{cmp.full.model}: the {name} of the full model and its "
+                              f"equivalent is {value}: the runs reach "
+                              f"{np.max(np.abs(cmp.full.position)):.3g} m, beyond what can "
+                              "be compared; look at the command, the load and the parameters")
+    return cmp

@@ -126,9 +126,24 @@ def linear_curves(p, w):
     systems = [("MSD (eqs. 4-10)", linear.msd_statespace(p))]
     if not isinstance(p, MSD):
         systems.append(("linearised full model", linear.linearise(p)))
-    return [Curve(label, w, linear.frequency_response(sys, w),
-                  abs(linear.frequency_response(sys, [0.0])[0]),
-                  exact=_exact(sys)) for label, sys in systems]
+    return [Curve(label, w, *_responses(p, label, sys, w), exact=_exact(sys))
+            for label, sys in systems]
+
+
+def _responses(p, label, sys, w):
+    """(response on w, |DC gain|), refused in one line when the system's matrices are
+    not finite or python-control cannot evaluate it (a singular A at s = 0)."""
+    try:
+        if not all(np.all(np.isfinite(m)) for m in (sys.A, sys.B, sys.C, sys.D)):
+            raise ArithmeticError
+        h, dc = linear.frequency_response(sys, w), abs(linear.frequency_response(sys, [0.0])[0])
+        if not (np.all(np.isfinite(h)) and np.isfinite(dc)):
+            raise ArithmeticError
+    except (ArithmeticError, NotImplementedError, np.linalg.LinAlgError):
+        suspects = ", ".join(p.far_from_default()) or "the parameters"
+        raise ParameterError(f"{p.MODEL}: the {label} has no finite frequency response "
+                             f"with these parameters; look at {suspects}") from None
+    return h, dc
 
 
 def _exact(sys):

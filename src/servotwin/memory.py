@@ -21,8 +21,8 @@ import os
 from .errors import ResourceError
 
 BUDGET_SHARE = 0.20
-STEP_BYTES = 160  # [B] per input time step, per distinct command/load
-KEPT_BYTES = 32  # [B] per kept sample and channel (kernel output, table, plot copy)
+STEP_BYTES = 120  # [B] per input time step, per distinct command/load (86 measured)
+KEPT_BYTES = 48  # [B] per kept sample and channel: kernel output, table, figure (40 measured)
 RUN_BYTES = 40  # [B] per value held per run (parameters, metrics, their table)
 GIB = 2.0**30
 

@@ -55,6 +55,8 @@ def whole(name, value, lo=1, hi=None, *, error=ParameterError):
 def _short(value):
     """repr(value), cut short: a 401-digit integer is not worth a screenful."""
     if isinstance(value, int) and abs(value) >= 10**30:
-        return f"an integer of {int(abs(value).bit_length() * math.log10(2)) + 1} digits"
+        digits = len(str(abs(value))) if value.bit_length() < 13000 else \
+            int(value.bit_length() * math.log10(2))  # str() refuses > 4300 digits
+        return f"an integer of {digits} digits"
     text = repr(value)
     return text if len(text) <= 60 else text[:57] + "..."
