@@ -228,8 +228,8 @@ def case(rng):
         argv = [command, model, *_scenario(rng, model, rng.randint(0, 1))]
         name = rng.choice(PARAMS.get(model, PARAMS["ehsa"]) + ["FOO"])
         if rng.random() < 0.5:
-            spec = rng.choice([f"{_number(rng)}:{_number(rng)}:{rng.choice(['lin', 'log', 'x'])}:"
-                               f"{rng.choice(COUNTS)}", ",".join(_number(rng) for _ in range(3)),
+            spec = rng.choice([(f"{_number(rng)}:{_number(rng)}:{rng.choice(['lin', 'log', 'x'])}:"
+                               f"{rng.choice(COUNTS)}"), ",".join(_number(rng) for _ in range(3)),
                                f"{_number(rng)}:{_number(rng)}"])
             argv += ["--vary", f"{name}={spec}"]
         else:
@@ -259,8 +259,8 @@ def case(rng):
     if command == "validity":
         axis = rng.choice(["amplitude", "slope", "load", "TSV", "GAP", "FOO", "friction"])
         argv = [command, model, "--n", rng.choice(["2", "3"] + COUNTS[:3])]
-        argv += ["--x", f"{axis}:{_amount(rng, 'mm')}:{_amount(rng, 'mm')}:"
-                        f"{rng.choice(['2', '3', '0', 'inf', 'x'])}"]
+        argv += ["--x", (f"{axis}:{_amount(rng, 'mm')}:{_amount(rng, 'mm')}:"
+                        f"{rng.choice(['2', '3', '0', 'inf', 'x'])}")]
         if rng.random() < 0.5:
             argv += ["--y", f"{rng.choice(['TSV', 'L', 'GAP'])}:{_number(rng)}:{_number(rng)}:2"]
         argv += ["--out", rng.choice(["{out}/v", "{out}/none/v", "", "{in}/rec.csv", "{out}"])]
@@ -327,7 +327,7 @@ def _child(argv, folder):
     for fd, name in ((1, "stdout"), (2, "stderr")):
         handle = os.open(os.path.join(folder, name), os.O_WRONLY | os.O_CREAT | os.O_TRUNC)
         os.dup2(handle, fd)
-    sys.stdin = open(os.devnull)
+    sys.stdin = open(os.devnull)  # noqa: SIM115 - the child lives until os._exit
     code = 1
     try:
         from servotwin.cli import main
@@ -343,7 +343,7 @@ def _child(argv, folder):
     os._exit(code)
 
 
-NONFINITE = re.compile(r"(?<![A-Za-z_])[-+]?(nan|inf|infinity)(?![A-Za-z_])", re.I)
+NONFINITE = re.compile(r"(?<![A-Za-z_])[-+]?(nan|inf|infinity)(?![A-Za-z_])", re.IGNORECASE)
 
 
 def _nonfinite_files(out):
@@ -464,10 +464,10 @@ def main():
     args = ap.parse_args()
     # Import everything a case may need once, here: each forked case starts warm. No
     # compiled kernel runs in this process (a thread pool does not survive a fork).
+    import importlib
+
     import pandas  # noqa: F401 - imported before any thread forks: no import lock held
     import xarray  # noqa: F401
-
-    import importlib
 
     import servotwin.cli
 

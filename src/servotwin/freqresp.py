@@ -13,6 +13,7 @@ rate-limited where A·ω·|G(jω)| > vmax, and its fundamental is at most (4/π)
 """
 
 import math
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -136,9 +137,14 @@ def _responses(p, label, sys, w):
     try:
         if not all(np.all(np.isfinite(m)) for m in (sys.A, sys.B, sys.C, sys.D)):
             raise ArithmeticError
-        h, dc = linear.frequency_response(sys, w), abs(linear.frequency_response(sys, [0.0])[0])
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            h = linear.frequency_response(sys, w)
+            dc = abs(linear.frequency_response(sys, [0.0])[0])
         if not (np.all(np.isfinite(h)) and np.isfinite(dc)):
             raise ArithmeticError
+        for w_ in caught:  # a response that is fine keeps its warnings
+            warnings.warn_explicit(w_.message, w_.category, w_.filename, w_.lineno)
     except (ArithmeticError, NotImplementedError, np.linalg.LinAlgError):
         suspects = ", ".join(p.far_from_default()) or "the parameters"
         raise ParameterError(f"{p.MODEL}: the {label} has no finite frequency response "

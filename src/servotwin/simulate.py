@@ -6,7 +6,7 @@ import math
 import numpy as np
 
 from . import memory, numbers, signals, stepsize
-from .errors import ParameterError, ResultError, StepSizeError
+from .errors import ParameterError, ResultError, SignalError, StepSizeError
 from .models import ehsa as ehsa_model
 from .models import ema as ema_model
 from .models import msd as msd_model
@@ -62,8 +62,7 @@ def check_finite(result):
         bad = np.flatnonzero(~np.isfinite(values))
         if bad.size:
             i = bad[0]
-            suspects = ", ".join(result.params.far_from_default()) or \
-                "no parameter far from the defaults; look at the command and load"
+            suspects = ", ".join([*result.params.far_from_default(), "the command and load"])
             raise ResultError(f"{result.model}: the run is not finite from t = "
                               f"{result.t[i]:.6g} s ({name} = {values[i]}): the inputs are "
                               f"beyond what the model can compute; look at {suspects}")
@@ -81,10 +80,17 @@ def inputs(command, load, t):
 def _stack(command, load, times, left):
     """(command, rate, load) at `times` as one (len, 3) array; a Zero signal costs nothing."""
     u = np.zeros((len(times), 3))
-    for j, (signal, sample) in enumerate(((command, command.value), (command, command.rate),
-                                          (load, load.value))):
-        if not isinstance(signal, signals.Zero):
+    parts = ((command, command.value, "--command"), (command, command.rate, "--command rate"),
+             (load, load.value, "--load"))
+    for j, (signal, sample, option) in enumerate(parts):
+        if isinstance(signal, signals.Zero):
+            continue
+        with np.errstate(all="ignore"):  # judged below, once, by what it gives
             u[:, j] = sample(times, left)
+        bad = np.flatnonzero(~np.isfinite(u[:, j]))
+        if bad.size:
+            raise SignalError(f"{option}: {signal!r} is not finite from t = {times[bad[0]]:g} s "
+                              "on; its amounts or frequencies are beyond the float range")
     return u
 
 
