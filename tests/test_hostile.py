@@ -9,7 +9,6 @@ import os
 import stat
 
 import numpy as np
-import pandas as pd
 import pytest
 
 import servotwin as st
@@ -18,7 +17,6 @@ from servotwin.cli import main
 from servotwin.errors import (
     InputFileError,
     OutputFileError,
-    ParameterError,
     ResourceError,
     ResultError,
     SignalError,
@@ -67,7 +65,7 @@ def refused(capsys, argv, *fragments, folders=()):
 # ---- no input is ever overwritten ---------------------------------------------------
 
 def test_monitor_out_naming_its_record_is_refused(capsys, where):
-    inputs, out = where
+    inputs, _ = where
     rec = inputs / "rec.csv"
     refused(capsys, ["monitor", rec, "--model", "msd", "--out", rec], "--out", "names an input",
             folders=where)
