@@ -102,7 +102,7 @@ def _announce(base, vary, args):
     runs = len(next(iter(vary.values()))) if vary else 1
     n = steps(args.t_end, args.dt)
     cores = os.cpu_count() or 1
-    seconds = runs * n * 0.5 / sweep.RUN_STEPS_PER_TASK.get(base.MODEL, 2e7) / cores
+    seconds = runs * n / sweep.RATE[base.MODEL] / cores
     if seconds <= LONG:
         return False
     print(f"servotwin: sweep: {runs} runs of {n} steps, about {seconds:.2g} s on {cores} "

@@ -36,6 +36,9 @@ DISTRIBUTIONS = ("uniform", "normal")
 RUN_STEPS_PER_TASK = {"ehsa": 1e7, "ema": 1e7, "msd": 3e8}
 OUTPUTS = {".nc", ".parquet", ".csv"}
 FIGURES = {".png", ".svg", ".pdf"}
+# Run-steps per second and core, metrics kept, as measured on the 2-core development
+# machine under load (a full model's runs include its equivalent's): for estimates.
+RATE = {"ehsa": 1e6, "ema": 1e6, "msd": 6e6}
 METRICS_HELD = 16  # metrics and limit fractions kept per run, at most
 
 
@@ -167,7 +170,7 @@ def run(base, vary, command=None, load=None, t_end=DEFAULT_T_END, dt=DEFAULT_DT,
     jobs = [{k: v[lo:hi] for k, v in vary.items()} for lo, hi in bounds]
     args = (command, load, t_end, dt, keep)
     if scheduler is None:
-        parts = [_chunk(base, part, *args, True) for part in _bar(jobs, progress, runs)]
+        parts = _here(base, jobs, args, progress, runs)
     else:
         parts = _on_dask(scheduler, base, jobs, args, progress, runs, deadline)
     ds = xr.concat(parts, dim="run") if len(parts) > 1 else parts[0]
@@ -198,15 +201,18 @@ def _chunk(base, vary, command, load, t_end, dt, keep, parallel):
                           keep=keep, parallel=parallel)
 
 
-def _bar(jobs, progress, runs):
+def _here(base, jobs, args, progress, runs):
+    """The chunks one after the other on this machine; the bar is closed (its last line
+    written) before any error or interrupt goes on up."""
     from tqdm import tqdm
 
-    bar = tqdm(total=runs, unit="run", desc="sweep", file=sys.stderr, disable=not progress,
-               mininterval=_interval())
-    for job in jobs:
-        yield job
-        bar.update(len(next(iter(job.values()))) if job else 1)
-    bar.close()
+    parts = []
+    with tqdm(total=runs, unit="run", desc="sweep", file=sys.stderr, disable=not progress,
+              mininterval=_interval()) as bar:
+        for job in jobs:
+            parts.append(_chunk(base, job, *args, True))
+            bar.update(len(next(iter(job.values()))) if job else 1)
+    return parts
 
 
 def _on_dask(scheduler, base, jobs, args, progress, runs, deadline=None):
@@ -228,7 +234,7 @@ def _on_dask(scheduler, base, jobs, args, progress, runs, deadline=None):
         futures = [client.submit(_chunk, base, part, *args, False, pure=False)
                    for part in jobs]
         if deadline is None:
-            deadline = task_deadline(base, args[2], args[3], runs, len(jobs))
+            deadline = task_deadline(base, args[2], args[3], runs)
         with tqdm(total=runs, unit="run", desc="sweep (dask)", file=sys.stderr,
                   disable=not progress, mininterval=_interval()) as bar:
             _gather(client, futures, deadline, scheduler, bar)
@@ -244,11 +250,10 @@ WORKERS_GRACE = 10  # [s] a sweep waits for a worker when none is left, then sto
 POLL = 1.0  # [s]
 
 
-def task_deadline(base, t_end, dt, runs, tasks):
-    """The longest a Dask sweep may take [s]: a generous 20 times the run-steps at one
-    core's pace (RUN_STEPS_PER_TASK per half second), plus a minute for the start."""
-    run_steps = runs * steps(t_end, dt)
-    return 60.0 + 20.0 * 0.5 * run_steps / RUN_STEPS_PER_TASK.get(base.MODEL, 2e7)
+def task_deadline(base, t_end, dt, runs):
+    """The longest a Dask sweep may take [s]: 20 times the run-steps at one core's
+    measured pace (RATE), plus a minute for the start."""
+    return 60.0 + 20.0 * runs * steps(t_end, dt) / RATE[base.MODEL]
 
 
 def _gather(client, futures, deadline, scheduler, bar):
