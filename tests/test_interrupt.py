@@ -27,29 +27,28 @@ def test_a_signal_becomes_interrupted_with_its_exit_status(signum, status):
 
 def test_a_deferred_signal_is_raised_when_the_block_ends():
     done = []
-    with interrupt.handled(), pytest.raises(interrupt.Interrupted):
-        with interrupt.deferred():
-            os.kill(os.getpid(), signal.SIGTERM)
-            time.sleep(0.05)
-            done.append("block finished")
+    with interrupt.handled(), pytest.raises(interrupt.Interrupted), interrupt.deferred():
+        os.kill(os.getpid(), signal.SIGTERM)
+        time.sleep(0.05)
+        done.append("block finished")
     assert done == ["block finished"]
 
 
 def test_an_interrupted_file_leaves_neither_it_nor_a_temporary(tmp_path):
     target = tmp_path / "run.csv"
-    with interrupt.handled(), pytest.raises(interrupt.Interrupted):
-        with files.atomic_path(target) as tmp, open(tmp, "w") as fh:
-            fh.write("t,x\n0,0\n")
-            _raise_in(signal.SIGTERM)
+    with interrupt.handled(), pytest.raises(interrupt.Interrupted), \
+            files.atomic_path(target) as tmp, open(tmp, "w") as fh:
+        fh.write("t,x\n0,0\n")
+        _raise_in(signal.SIGTERM)
     assert os.listdir(tmp_path) == []
 
 
 def test_an_interrupted_folder_leaves_no_folder_and_no_temporary(tmp_path):
     out = tmp_path / "paper"
-    with interrupt.handled(), pytest.raises(interrupt.Interrupted):
-        with files.atomic_folder(out) as folder:
-            files.write_text("half\n", os.path.join(folder, "a.csv"))
-            _raise_in(signal.SIGINT)
+    with interrupt.handled(), pytest.raises(interrupt.Interrupted), \
+            files.atomic_folder(out) as folder:
+        files.write_text("half\n", os.path.join(folder, "a.csv"))
+        _raise_in(signal.SIGINT)
     assert os.listdir(tmp_path) == []
 
 
@@ -86,10 +85,10 @@ def test_paper_stopped_midway_leaves_no_partial_folder(tmp_path, signum, status)
                         and any(os.scandir(_temporary(tmp_path))), proc)
     assert started, proc.communicate()
     proc.send_signal(signum)
-    out, err = proc.communicate(timeout=300)
+    _out, err = proc.communicate(timeout=300)
     assert proc.returncode == status, err
-    assert err.splitlines() == [f"servotwin: interrupted ({signal.Signals(signum).name}); "
-                                "no output was written"]
+    assert err.splitlines() == [(f"servotwin: interrupted ({signal.Signals(signum).name}); "
+                                "no output was written")]
     assert "Traceback" not in err
     assert os.listdir(tmp_path) == []  # no folder, no temporary
 
@@ -105,7 +104,7 @@ def test_a_sweep_stopped_by_sigterm_writes_nothing(tmp_path):
     time.sleep(10)  # started, and far from done (~40 s of work)
     assert proc.poll() is None
     proc.send_signal(signal.SIGTERM)
-    out, err = proc.communicate(timeout=300)
+    _out, err = proc.communicate(timeout=300)
     assert proc.returncode == 143, err
     assert err.splitlines()[-1] == "servotwin: interrupted (SIGTERM); no output was written"
     assert "Traceback" not in err
