@@ -13,6 +13,7 @@ rate-limited where A·ω·|G(jω)| > vmax, and its fundamental is at most (4/π)
 """
 
 import math
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -21,7 +22,7 @@ from scipy.optimize import brentq
 
 from . import linear, signals
 from .equivalence import equivalent, rate_limit
-from .errors import SignalError
+from .errors import ParameterError, SignalError
 from .params import MSD
 from .simulate import simulate
 
@@ -112,7 +113,13 @@ def default_band(p):
     eq = equivalent(p)
     m = eq.msd
     slow = float(np.min(np.abs(np.roots([m.M, m.Cass + m.Crel, m.Kass + m.Krel]))))
-    return min(eq.wn / 50.0, slow / 10.0), 5.0 * eq.wn
+    lo, hi = min(eq.wn / 50.0, slow / 10.0), 5.0 * eq.wn
+    if not (0.0 < lo < hi < math.inf):
+        suspects = ", ".join(p.far_from_default()) or "the parameters"
+        raise ParameterError(f"{p.MODEL}: the equivalent's poles ({slow:.3g} rad/s slowest, "
+                             f"wn = {eq.wn:.3g} rad/s) give no frequency band to sweep; "
+                             f"look at {suspects}")
+    return lo, hi
 
 
 def linear_curves(p, w):
@@ -120,9 +127,29 @@ def linear_curves(p, w):
     systems = [("MSD (eqs. 4-10)", linear.msd_statespace(p))]
     if not isinstance(p, MSD):
         systems.append(("linearised full model", linear.linearise(p)))
-    return [Curve(label, w, linear.frequency_response(sys, w),
-                  abs(linear.frequency_response(sys, [0.0])[0]),
-                  exact=_exact(sys)) for label, sys in systems]
+    return [Curve(label, w, *_responses(p, label, sys, w), exact=_exact(sys))
+            for label, sys in systems]
+
+
+def _responses(p, label, sys, w):
+    """(response on w, |DC gain|), refused in one line when the system's matrices are
+    not finite or python-control cannot evaluate it (a singular A at s = 0)."""
+    try:
+        if not all(np.all(np.isfinite(m)) for m in (sys.A, sys.B, sys.C, sys.D)):
+            raise ArithmeticError
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            h = linear.frequency_response(sys, w)
+            dc = abs(linear.frequency_response(sys, [0.0])[0])
+        if not (np.all(np.isfinite(h)) and np.isfinite(dc)):
+            raise ArithmeticError
+        for w_ in caught:  # a response that is fine keeps its warnings
+            warnings.warn_explicit(w_.message, w_.category, w_.filename, w_.lineno)
+    except (ArithmeticError, NotImplementedError, np.linalg.LinAlgError):
+        suspects = ", ".join(p.far_from_default()) or "the parameters"
+        raise ParameterError(f"{p.MODEL}: the {label} has no finite frequency response "
+                             f"with these parameters; look at {suspects}") from None
+    return h, dc
 
 
 def _exact(sys):
