@@ -69,7 +69,10 @@ def test_derivative_damping_gives_the_same_wn_and_zeta(model):
 
 @pytest.mark.parametrize("model", [st.EHSA, EMA])
 def test_bandwidth_and_overshoot_targets_are_met_on_the_msd(model):
-    d = design.design(model.default(), bandwidth=2000.0, overshoot=0.05, step=1e-5)
+    # fit="equivalent": the gains for the equivalent alone, the only design before
+    # issue 10 (its full model is 7 % faster: test_bandwidth_is_met_on_the_full_model).
+    d = design.design(model.default(), bandwidth=2000.0, overshoot=0.05, step=1e-5,
+                      fit="equivalent")
     assert d.msd_metrics["overshoot"] == pytest.approx(0.05, rel=0.01)
     curve = freqresp.linear_curves(d.equivalent.msd, np.geomspace(10.0, 1e5, 400))[0]
     assert curve.bandwidth_3db == pytest.approx(2000.0, rel=0.01)

@@ -59,7 +59,8 @@ def add_parsers(subs):
                     help="folder for validity.png, validity.csv, boundary.txt")
     va.set_defaults(func=cmd_validity)
 
-    de = subs.add_parser("design", help="GAP, GAD, GAS for a wanted wn and zeta, checked")
+    de = subs.add_parser("design", help="GAP, GAD, GAS for a wanted bandwidth (and "
+                         "overshoot) or wn and zeta, checked on the full model")
     _add_params(de)
     de.add_argument("--wn", metavar="W", help="natural frequency [rad/s, or Hz with the unit]")
     de.add_argument("--zeta", metavar="Z", help="damping ratio")
@@ -67,6 +68,12 @@ def add_parsers(subs):
                     help="-3 dB bandwidth [rad/s, or Hz with the unit]")
     de.add_argument("--overshoot", metavar="OS",
                     help="step overshoot, a fraction or a percentage (5%%)")
+    de.add_argument("--phase-margin", metavar="DEG", type=float, default=None,
+                    help="least phase margin of the linearised full loop [deg]; when the "
+                         "design has less, the nearest bandwidth that has it is named")
+    de.add_argument("--fit", choices=["full", "equivalent"], default="full",
+                    help="meet --bandwidth on the full model linearised about rest (default) "
+                         "or on the equivalent alone")
     de.add_argument("--damping", choices=["GAS", "GAD"], default="GAS",
                     help="the gain that provides the damping (default GAS)")
     de.add_argument("--step", default="0.9mm", metavar="AMP",
@@ -98,9 +105,9 @@ def cmd_freqresp(args):
 
 
 def _hz(w):
-    if not math.isfinite(w):
-        return "   not reached"
-    return f"{w:9.4g} rad/s ({w / (2 * math.pi):.4g} Hz)"
+    if w is None or not math.isfinite(w):
+        return "not reached"
+    return f"{w:.4g} rad/s ({w / (2 * math.pi):.4g} Hz)"
 
 
 def cmd_validity(args):
@@ -119,17 +126,30 @@ def cmd_design(args):
 
     d = design(load_params(args), _rad_s("--wn", args.wn), _fraction("--zeta", args.zeta),
                _rad_s("--bandwidth", args.bandwidth), _fraction("--overshoot", args.overshoot),
-               args.damping, args.step)
+               args.damping, args.step, args.phase_margin, args.fit)
     if args.json:
         print(json_text(d.to_dict()))
         return
     for name, value in d.gains.items():
-        print(f"{name} = {value:.6g} {d.params.spec(name).unit}")
+        print(f"{name} = {value:.6g} {d.params.spec(name).display}")
+    bw, mg = d.bandwidth, d.margins
+    target = f"target {_hz(bw['target'])}, " if bw["target"] else ""
     print(f"equivalent: wn = {d.equivalent.wn:.6g} rad/s, zeta = {d.equivalent.zeta:.4g}\n"
+          f"-3 dB bandwidth: {target}full model {_hz(bw['full'])}, equivalent "
+          f"{_hz(bw['equivalent'])}\n"
+          f"margins of the linearised full loop: gain {_db(mg['gain_margin_db'])} at "
+          f"{_hz(mg['phase_crossover'])}, phase {mg['phase_margin_deg']:.3g} deg at "
+          f"{_hz(mg['gain_crossover'])}\n"
           f"check on a {d.step * 1e3:g} mm step: overshoot {d.msd_metrics['overshoot']:.2%} "
           f"(MSD), {d.full_metrics['overshoot']:.2%} (full); max rel diff "
           f"{d.comparison.max_rel_diff:.2%}; limits reached: "
           f"{', '.join(d.limits_reached) or 'none'}\n"
           f"pass back with: {' '.join('--set ' + s for s in d.to_dict()['set'])}")
+    for text in d.unreachable:
+        print(f"cannot reach: {text}")
     for note in d.notes:
         print(f"note: {note}")
+
+
+def _db(value):
+    return "inf (no phase crossover)" if not math.isfinite(value) else f"{value:.3g} dB"

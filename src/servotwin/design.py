@@ -19,14 +19,26 @@ every model the forward map knows. With wn² = (Kass + Krel)/M and
 A bandwidth and an overshoot give zeta and wn through the second-order laws
 (overshoot = exp(-pi·zeta/sqrt(1 - zeta²)); -3 dB at wn·sqrt(1 - 2zeta² +
 sqrt((1 - 2zeta²)² + 1))), which hold when the damping has no zero: velocity loop only.
+
+A bandwidth target is met on the full model, not only on its equivalent: the valve or
+coil lag and the oil column move the closed loop's -3 dB point (the aileron's 100 Hz
+valve puts a 5.14 Hz equivalent at 5.57 Hz), so one scale of the equivalent's design is
+solved for until the -3 dB bandwidth of the full model linearised about rest, read off
+its frequency response, is the target. An EHSA loop is overdamped by nature (zeta >> 1:
+a first-order loop at Krel/Cass): where the passive damping alone exceeds what the
+overshoot asks, the overshoot cannot be reached, GAS = GAD = 0 and GAP alone meets the
+bandwidth; the design says so and names the smallest bandwidth at which the overshoot
+could be reached. The gain and phase margins are those of the linearised full loop
+(freqresp.loop_margins).
 """
 
 import math
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.optimize import brentq, minimize_scalar
 
-from . import signals
+from . import freqresp, linear, signals
 from .compare import compare
 from .equivalence import equivalent, rate_limit
 from .errors import ParameterError
@@ -38,13 +50,18 @@ DAMPING = ("GAS", "GAD")
 CHECK_STEP = 9e-4  # [m] the paper's step case
 FOLLOW = 0.01  # max_rel_diff beyond which a note blames the valve or coil lag [-]
 SETTLE = 12.0  # check runs last this many slowest time constants (at least the paper's 0.05 s)
+BANDWIDTH_RTOL = 1e-4  # the full model's bandwidth is solved to this share of the target
+SEARCH = 30.0  # the design scale is searched over [1/SEARCH, SEARCH] times the equivalent's
 
 
 def zeta_from_overshoot(overshoot):
-    """The damping ratio [-] whose step overshoots by `overshoot` (a fraction in (0, 1))."""
-    if not 0.0 < overshoot < 1.0:
+    """The damping ratio [-] whose step overshoots by `overshoot` (a fraction in [0, 1));
+    no overshoot (0) asks for critical damping, the fastest step that does not overshoot."""
+    if not (isinstance(overshoot, (int, float)) and 0.0 <= overshoot < 1.0):
         raise ParameterError(f"overshoot = {overshoot!r} is not allowed; use a fraction in "
-                             "(0, 1), e.g. 0.05 for 5 %")
+                             "[0, 1), e.g. 0.05 for 5 %")
+    if overshoot == 0.0:
+        return 1.0
     log = math.log(overshoot)
     return -log / math.sqrt(math.pi**2 + log**2)
 
@@ -63,13 +80,17 @@ def affine_map(p):
 
 
 def targets(wn=None, zeta=None, bandwidth=None, overshoot=None):
-    """(wn [rad/s], zeta [-]) from either pair of targets."""
-    if (wn is None) != (zeta is None) or (bandwidth is None) != (overshoot is None) \
-            or (wn is None) == (bandwidth is None):
-        raise ParameterError("design: give either wn and zeta, or bandwidth and overshoot")
+    """(wn [rad/s], zeta [-]) from wn and zeta, or from a bandwidth and an overshoot;
+    (None, None) for a bandwidth alone (its design has no damping target)."""
+    if (wn is None) != (zeta is None) or (wn is None) == (bandwidth is None) \
+            or (wn is not None and overshoot is not None):
+        raise ParameterError("design: give either wn and zeta, or a bandwidth (and "
+                             "optionally an overshoot)")
     if wn is None:
-        zeta = zeta_from_overshoot(overshoot)
         _positive("bandwidth", bandwidth, "rad/s")
+        if overshoot is None:
+            return None, None
+        zeta = zeta_from_overshoot(overshoot)
         return bandwidth / bandwidth_ratio(zeta), zeta
     _positive("wn", wn, "rad/s")
     _positive("zeta", zeta, "")
@@ -122,6 +143,10 @@ class Design:
     msd_metrics: dict
     full_metrics: dict
     notes: list = field(default_factory=list)
+    bandwidth: dict = field(default_factory=dict)
+    margins: dict = field(default_factory=dict)
+    unreachable: list = field(default_factory=list)
+    nearest: dict = field(default_factory=dict)
 
     @property
     def limits_reached(self):
@@ -139,19 +164,39 @@ class Design:
                 "achieved": {"wn": self.equivalent.wn, "zeta": self.equivalent.zeta},
                 "check_step": self.step, "max_rel_diff": self.comparison.max_rel_diff,
                 "limits_reached": self.limits_reached, "follows": self.follows,
-                "msd": self.msd_metrics, "full": self.full_metrics, "notes": self.notes}
+                "msd": self.msd_metrics, "full": self.full_metrics,
+                "bandwidth": self.bandwidth, "margins": self.margins,
+                "unreachable": self.unreachable, "nearest": self.nearest, "notes": self.notes}
 
 
 def design(p, wn=None, zeta=None, bandwidth=None, overshoot=None, damping="GAS",
-           step=CHECK_STEP):
-    """Gains of `p` for the targets, checked on the full model with a command `step` [m]."""
+           step=CHECK_STEP, phase_margin=None, fit="full"):
+    """Gains of `p` for the targets, checked on the full model with a command `step` [m].
+
+    wn and zeta are met by the equivalent. A `bandwidth` [rad/s] (with an optional
+    `overshoot`, a fraction) is met by the full model linearised about rest (fit="full")
+    or by the equivalent alone (fit="equivalent"). `phase_margin` [deg]: the least phase
+    margin wanted; when the design has less, the nearest bandwidth that has it is named."""
     wn, zeta = targets(wn, zeta, bandwidth, overshoot)
     if bandwidth is not None and damping != "GAS":
         raise ParameterError("design: a bandwidth and an overshoot need damping by GAS; GAD "
                              "adds a zero for which the second-order laws do not hold")
-    g = gains(p, wn, zeta, damping)
+    if fit not in ("full", "equivalent"):
+        raise ParameterError(f"design: fit = {fit!r} is not allowed; use full or equivalent")
+    if phase_margin is not None:
+        _positive("phase_margin", phase_margin, "deg")
+    if type(p) not in FULL_MODELS:
+        raise ParameterError(f"design: {p.MODEL!r} has no gains; use a full model "
+                             f"({', '.join(c.MODEL for c in FULL_MODELS)})")
+    unreachable, nearest = [], {}
+    if bandwidth is None:
+        g = gains(p, wn, zeta, damping)
+    else:
+        g, zeta, unreachable = bandwidth_gains(p, bandwidth, overshoot, fit)
     q = p.replace(**g)
+    _refuse_unstable(q)
     eq = equivalent(q)
+    wn, zeta = (eq.wn, eq.zeta) if bandwidth is not None else (wn, zeta)
     cmd = signals.Step(_amount(step))
     t_check, dt = _check_time(eq), accurate_dt(q)
     if t_check / dt > MAX_STEPS:
@@ -159,8 +204,139 @@ def design(p, wn=None, zeta=None, bandwidth=None, overshoot=None, damping="GAS",
                              f"{t_check:.3g} s ({t_check / dt:.3g} steps); ask for less damping")
     cmp = compare(q, cmd, t_end=t_check, dt=dt)
     full, msd = of_result(cmp.full, "step"), of_result(cmp.equivalent, "step")
+    margins = freqresp.loop_margins(q)
+    if phase_margin is not None and margins["phase_margin_deg"] < phase_margin:
+        nearest = _nearest_margin(p, bandwidth or freqresp.closed_loop_bandwidth(q),
+                                  overshoot, fit, phase_margin)
+        unreachable.append(f"phase margin {phase_margin:g} deg: this design has "
+                           f"{margins['phase_margin_deg']:.3g} deg; {nearest['text']}")
+    bw = {"target": bandwidth, "full": freqresp.closed_loop_bandwidth(q),
+          "equivalent": freqresp.closed_loop_bandwidth(eq.msd)}
     notes = list(eq.notes) + _check_notes(q, cmp, msd, cmd.amp)
-    return Design(q, g, wn, zeta, cmd.amp, eq, cmp, msd, full, notes)
+    return Design(q, g, wn, zeta, cmd.amp, eq, cmp, msd, full, notes, bw, margins,
+                  unreachable, nearest)
+
+
+def _refuse_unstable(q):
+    """The full model's loop, linearised about rest, must be stable to be checked."""
+    poles = np.linalg.eigvals(linear.linearise(q).A)
+    worst = poles[np.argmax(poles.real)]
+    if worst.real >= 0:
+        raise ParameterError(
+            f"design: with {', '.join(f'{k} = {getattr(q, k):.4g}' for k in DAMPING + ('GAP',))} "
+            f"(SI) the full model's loop is unstable (pole {worst:.4g} rad/s): its valve or "
+            "coil dynamics cannot follow the equivalent's design; ask for a lower bandwidth "
+            "or wn, or use --fit full")
+
+
+def bandwidth_gains(p, bandwidth, overshoot=None, fit="full"):
+    """(gains, zeta of the equivalent, what cannot be reached) for a -3 dB `bandwidth`
+    [rad/s] and an optional `overshoot`: the equivalent's design (wn and zeta from the
+    second-order laws; GAP alone when the passive damping exceeds the overshoot's zeta),
+    scaled until the full model linearised about rest meets the bandwidth (fit="full")."""
+    k, cass0, m, kass = affine_map(p)
+    zeta = None if overshoot is None else zeta_from_overshoot(overshoot)
+    passive = None if zeta is None else cass0 / (2.0 * zeta * m)  # wn where GAS = 0
+    unreachable = []
+    if zeta is not None and bandwidth / bandwidth_ratio(zeta) < passive:
+        if overshoot > 0:
+            low = passive * bandwidth_ratio(zeta)
+            unreachable.append(
+                f"overshoot {overshoot:.3g}: the passive damping Cass0 = {cass0:.6g} N*s/m "
+                f"overdamps the loop at this bandwidth even with GAS = 0; the nearest "
+                f"reachable is no overshoot, which these gains give; an overshoot of "
+                f"{overshoot:.3g} needs a bandwidth >= {low:.4g} rad/s "
+                f"({low / (2 * math.pi):.4g} Hz) or less passive damping")
+        zeta = None
+
+    def of_scale(s):
+        if zeta is None:
+            return {"GAP": s * _msd_gap(k, cass0, m, kass, bandwidth), "GAD": 0.0, "GAS": 0.0}
+        return gains(p, s * bandwidth / bandwidth_ratio(zeta), zeta)
+
+    if fit == "equivalent":
+        g = of_scale(1.0)
+        return g, equivalent(p.replace(**g)).zeta, unreachable
+    s, reached = _solve_scale(p, of_scale, bandwidth)
+    if reached is not None:
+        unreachable.append(f"bandwidth {bandwidth:.4g} rad/s ({bandwidth / (2 * math.pi):.4g} "
+                           f"Hz): the full model's loop reaches at most {reached:.4g} rad/s "
+                           f"({reached / (2 * math.pi):.4g} Hz), the design given")
+    g = of_scale(s)
+    return g, equivalent(p.replace(**g)).zeta, unreachable
+
+
+def _msd_gap(k, cass0, m, kass, bandwidth):
+    """GAP [SI] whose equivalent, with GAS = GAD = 0, has the -3 dB `bandwidth`: the root
+    in Krel of |Krel/(Kass + Krel - M·w² + j·Cass0·w)|² = (Krel/(Kass + Krel))²/2."""
+    w = bandwidth
+
+    def excess(krel):
+        static = krel / (kass + krel)
+        return abs(krel / complex(kass + krel - m * w * w, cass0 * w)) ** 2 - static**2 / 2
+
+    hi = max(m * w * w, cass0 * w, 1.0)
+    while excess(hi) < 0:
+        hi *= 2.0
+    return brentq(excess, hi * 1e-12, hi, xtol=1e-14 * hi, rtol=1e-13) / k
+
+
+def _solve_scale(p, of_scale, bandwidth):
+    """(scale, None) whose full-model bandwidth is `bandwidth`; or (scale, the largest
+    bandwidth) when the full model's loop cannot reach it (it goes unstable first)."""
+    def ratio(log_s):
+        try:
+            g = of_scale(math.exp(log_s))
+        except ParameterError:  # below the wn the passive damping allows: too slow
+            return -1.0
+        bw = freqresp.closed_loop_bandwidth(p.replace(**g))
+        return math.inf if math.isnan(bw) else bw / bandwidth - 1.0
+
+    step, limit = math.log(1.5), math.log(SEARCH)
+    a, r_a = 0.0, ratio(0.0)
+    direction = 1.0 if r_a <= 0 else -1.0
+    while abs(a) < limit:
+        b = a + direction * step
+        r_b = ratio(b)
+        if direction > 0 and not math.isfinite(r_b):  # unstable before reaching it
+            return _fastest_stable(ratio, a, b, bandwidth)
+        if (r_a <= 0) != (r_b <= 0):
+            return math.exp(brentq(ratio, min(a, b), max(a, b), xtol=BANDWIDTH_RTOL / 10)), None
+        a, r_a = b, r_b
+    raise ParameterError(f"bandwidth = {bandwidth:.4g} rad/s is not reachable within "
+                         f"{SEARCH:g} times the equivalent's gains; ask for a bandwidth "
+                         "nearer the loop's own")
+
+
+def _fastest_stable(ratio, a, b, bandwidth):
+    """Between a stable scale `a` (below the target) and an unstable `b`: the target's
+    scale if some stable scale reaches it, else the scale of the largest bandwidth."""
+    stable = brentq(lambda x: 1.0 if math.isinf(ratio(x)) else -1.0, a, b, xtol=1e-6)
+    best = minimize_scalar(lambda x: -ratio(x), bounds=(a, stable), method="bounded")
+    if -best.fun >= 0:
+        return math.exp(brentq(ratio, a, best.x, xtol=BANDWIDTH_RTOL / 10)), None
+    return math.exp(best.x), bandwidth * (1.0 + ratio(best.x))
+
+
+def _nearest_margin(p, bandwidth, overshoot, fit, phase_margin):
+    """The largest bandwidth below `bandwidth` whose design has `phase_margin`."""
+    def margin(b):
+        g = bandwidth_gains(p, b, overshoot, fit)[0]
+        return freqresp.loop_margins(p.replace(**g))["phase_margin_deg"] - phase_margin
+
+    lo = bandwidth
+    for _ in range(40):
+        lo /= 1.5
+        if margin(lo) >= 0:
+            break
+    else:
+        return {"text": "no bandwidth down to a hundredth of it has that margin"}
+    b = brentq(margin, lo, bandwidth, rtol=1e-4)
+    g = bandwidth_gains(p, b, overshoot, fit)[0]
+    return {"bandwidth": b, "gains": g,
+            "text": f"the nearest with it is a bandwidth of {b:.4g} rad/s "
+                    f"({b / (2 * math.pi):.4g} Hz): "
+                    + " ".join(f"--set {k}={v!r}" for k, v in g.items())}
 
 
 def _amount(step):

@@ -129,6 +129,53 @@ def _exact(sys):
     return lambda w: linear.frequency_response(sys, [w])[0]
 
 
+def analysis_band(p, low=None):
+    """Frequencies [rad/s] from `low` (default: that of default_band) to ten times the
+    fastest mode of the linearised model: wide enough for the loop's crossovers and the
+    valve, coil or hydraulic resonances."""
+    sys = _system(p)
+    fastest = float(np.max(np.abs(np.linalg.eigvals(sys.A))))
+    lo = default_band(p)[0] if low is None else low
+    return lo, max(10.0 * fastest, 100.0 * lo)
+
+
+def _system(p):
+    return linear.msd_statespace(p) if isinstance(p, MSD) else linear.linearise(p)
+
+
+def closed_loop_bandwidth(p, low=None):
+    """The -3 dB bandwidth [rad/s] of the position loop of `p` linearised about rest
+    (the full model with its valve or coil and fluid dynamics), read off its frequency
+    response; NaN when the loop is unstable."""
+    sys = _system(p)
+    if np.max(np.linalg.eigvals(sys.A).real) >= 0:
+        return math.nan
+    lo, hi = analysis_band(p, low)
+    w = np.geomspace(lo, hi, POINTS)
+    curve = Curve("linear", w, linear.frequency_response(sys, w),
+                  abs(linear.frequency_response(sys, [0.0])[0]), exact=_exact(sys))
+    return curve.bandwidth_3db
+
+
+def loop_margins(p, points=4000):
+    """Gain margin [dB] and phase margin [deg] of the position loop of `p` linearised
+    about rest, with the frequencies [rad/s] where they are read. The loop is broken
+    at the position error: the command enters only through it (GAP·Err + GAD·dErr/dt),
+    so the closed loop T = L/(1 + L) gives the loop gain L = T/(1 - T); the velocity
+    loop GAS stays closed inside L. An infinite margin (no crossing) is inf."""
+    import control
+
+    sys = _system(p)
+    lo, hi = analysis_band(p)
+    w = np.geomspace(lo / 10.0, hi, points)
+    t = linear.frequency_response(sys, w)
+    gm, pm, _, wpc, wgc, _ = control.stability_margins(control.frd(t / (1.0 - t), w))
+    gm_db = 20.0 * math.log10(gm) if np.isfinite(gm) and gm > 0 else math.inf
+    return {"gain_margin_db": gm_db, "phase_margin_deg": float(pm),
+            "phase_crossover": float(wpc) if np.isfinite(wpc) else math.nan,
+            "gain_crossover": float(wgc) if np.isfinite(wgc) else math.nan}
+
+
 def settle_time(p):
     """The transient's duration [s]: SETTLE slowest time constants of the linear model."""
     sys = linear.linearise(p) if not isinstance(p, MSD) else linear.msd_statespace(p)
