@@ -4,7 +4,6 @@ against the loop's own stability limit, and what cannot be reached."""
 
 import json
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -13,9 +12,6 @@ import servotwin as st
 from servotwin import design, freqresp, linear
 from servotwin.cli import main
 from servotwin.params import EMA
-
-EXAMPLES = Path("/work/shared/examples")
-HERE = Path(__file__).parent / "data"
 
 
 def aileron(name="aileron"):
@@ -66,7 +62,7 @@ def test_gain_margin_is_the_gain_factor_to_instability():
         d = design.design(p, bandwidth=2 * math.pi * 5)
         factor = 10 ** (d.margins["gain_margin_db"] / 20)
 
-        def growth(f):
+        def growth(f, d=d):
             q = d.params.replace(GAP=d.gains["GAP"] * f)
             return np.max(np.linalg.eigvals(linear.linearise(q).A).real)
 
@@ -84,7 +80,7 @@ def test_overshoot_beyond_passive_damping_is_not_refused_but_named():
     assert d.gains["GAS"] == 0.0 and d.full_metrics["overshoot"] < 0.02
     (text,) = d.unreachable
     low = float(text.split("bandwidth >= ")[1].split(" rad/s")[0])
-    k, cass0, m, _ = design.affine_map(p)
+    _k, cass0, m, _ = design.affine_map(p)
     zeta = design.zeta_from_overshoot(0.02)
     assert low == pytest.approx(cass0 / (2 * zeta * m) * design.bandwidth_ratio(zeta),
                                 rel=1e-3)

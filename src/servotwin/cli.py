@@ -184,9 +184,7 @@ def cmd_compare(args):
     if args.json:
         print(json_text(s))
         return
-    print(f"final XJ {s['final_full']:.6g} m (full), {s['final_equivalent']:.6g} m "
-          f"(equivalent); max rel diff {s['max_rel_diff']:.3%}, NRMSE {s['nrmse']:.3%}; "
-          f"limits reached: {', '.join(s['limits_reached']) or 'none'}")
+    print("\n".join(cmp.report(s)))
     _print_checks(s["checks"])
     for note in s["notes"]:
         print(f"note: {note}")

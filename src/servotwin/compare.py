@@ -22,6 +22,8 @@ class Comparison:
     equivalent: object
     eq: object
     command: object = None
+    load: object = None
+    dt: float = DEFAULT_DT
 
     @property
     def difference(self):
@@ -40,10 +42,19 @@ class Comparison:
     def nrmse(self):
         return float(np.sqrt(np.mean(self.difference**2))) / self.scale
 
+    def causes(self):
+        """The equivalence checks on this scenario (servotwin.checks), one per mechanism
+        of the full model, each with its number and its effect alone."""
+        from .checks import explain
+
+        return explain(self)
+
     def summary(self):
         """The agreement in numbers: coefficients, zeta, wn, finals, errors, and the
         validity report (limits reached with the share of steps at each, the checks of
-        the equivalence, notes in words)."""
+        the equivalence with the mechanisms that explain a disagreement, notes in
+        words)."""
+        causes = self.causes()
         out = self.eq.msd.as_dict()
         out.update(zeta=self.eq.zeta, wn=self.eq.wn,
                    final_full=float(self.full.position[-1]),
@@ -51,10 +62,26 @@ class Comparison:
                    max_rel_diff=self.max_rel_diff, nrmse=self.nrmse,
                    limits_reached=self.full.limits_reached,
                    limit_share=dict(self.full.limits), checks=dict(self.eq.checks),
-                   notes=[*self.eq.notes, *self.limit_notes()],
+                   causes=[c.to_dict() for c in causes],
+                   notes=[*self.eq.notes, *self.limit_notes(),
+                          *(c.text for c in causes if c.flagged)],
                    metrics_full=of_result(self.full, command=self.command),
                    metrics_equivalent=of_result(self.equivalent, command=self.command))
         return out
+
+    def report(self, summary=None):
+        """The summary as text lines: the agreement, positions in mm, the metrics of
+        both runs side by side, the checks and the notes."""
+        from .metrics import table
+
+        s = self.summary() if summary is None else summary
+        lines = [(f"final XJ {s['final_full'] * 1e3:.6g} mm (full), "
+                 f"{s['final_equivalent'] * 1e3:.6g} mm (equivalent); max rel diff "
+                 f"{s['max_rel_diff']:.3%}, NRMSE {s['nrmse']:.3%}; limits reached: "
+                 f"{', '.join(s['limits_reached']) or 'none'}")]
+        lines += table({"full": s["metrics_full"], "equivalent": s["metrics_equivalent"]},
+                       self.full.params)
+        return lines
 
     def limit_notes(self):
         """One sentence per limit the full run reached: the equivalent knows none."""
@@ -81,4 +108,4 @@ def compare(params, command=None, load=None, t_end=DEFAULT_T_END, dt=DEFAULT_DT,
     eq = equivalent(params)
     full = simulate(params, command, load, t_end, dt, every)
     msd = simulate(eq.msd, command, load, t_end, dt, every)
-    return Comparison(full, msd, eq, command)
+    return Comparison(full, msd, eq, command, load, dt)

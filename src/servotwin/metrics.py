@@ -65,6 +65,48 @@ def of_result(result, kind=None, command=None):
     return out
 
 
+# How each metric is shown in a table: (factor from SI, unit), by the metric's SI unit.
+SHOWN_UNITS = {"m": (1e3, "mm"), "s": (1e3, "ms"), "m/s": (1e3, "mm/s"), "-": (100.0, "%"),
+               "A": (1e3, "mA"), "Pa": (1e-6, "MPa"), "V": (1.0, "V")}
+KEY_UNITS = {"final": "m", "steady_state_error": "m", "rise_time": "s", "settling_time_2": "s",
+             "settling_time_5": "s", "overshoot": "-", "ramp_lag": "m", "ramp_lag_time": "s",
+             "peak_rate": "m/s", "peak_rate_use": "-", "peak_XJ": "m", "peak_XS": "m",
+             "peak_Cor": "A", "peak_PJ": "Pa", "peak_U": "V", "peak_I": "A"}
+
+
+def unit_of(key):
+    """The SI unit of a metric key ('-' for a ratio)."""
+    return KEY_UNITS.get(key, "-" if key.endswith("_use") else "")
+
+
+def table(columns, params=None):
+    """Text lines of a table of metrics: one row per key, one column per run
+    ({name: of_result dict}), each in its display unit (mm, ms, mm/s, %; a motor current
+    in A). Keys that are NaN in every column are left out."""
+    names = list(columns)
+    keys = [k for k in next(iter(columns.values()))
+            if any(math.isfinite(columns[n].get(k, math.nan)) for n in names)]
+    head = f"{'metric':<20}" + "".join(f"{n:>14}" for n in names)
+    lines = [head]
+    for key in keys:
+        factor, unit = SHOWN_UNITS.get(unit_of(key), (1.0, unit_of(key)))
+        if key == "peak_I" and isinstance(params, _ema_type()):
+            factor, unit = 1.0, "A"
+        cells = "".join(_cell(columns[n].get(key, math.nan) * factor) for n in names)
+        lines.append(f"{key + ' [' + unit + ']':<20}{cells}")
+    return lines
+
+
+def _cell(value):
+    return f"{'-':>14}" if not math.isfinite(value) else f"{value:>14.5g}"
+
+
+def _ema_type():
+    from .params import EMA
+
+    return EMA
+
+
 def step_metrics(t, x):
     """Rise time, settling times and overshoot of x(t) from x[0] to x[-1]."""
     change = x[-1] - x[0]
