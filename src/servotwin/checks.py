@@ -17,7 +17,9 @@ and load (one compiled run each). A check is flagged when its effect exceeds FLA
                  on the linear core (what the equivalent asks)        XJM; VSAT, ISAT)
     orifice      the load's share of stall AJ·PSR and the spool's    (valve_law orifice)
                  share of XSM: the flow gain falls as sqrt(1 - share)
-    friction     the dead band FSJ/Krel against the peak motion      (FSJ, FDJ > 0)
+    friction     the dead band FSJ/Krel and the wind-up FSJ/stiffness (FSJ, FDJ > 0;
+                 of the drive's compliance, which the check keeps, against the peak motion
+                 (stick-slip through the oil column or the screw)
     stiffness    Kass/Krel (paper §1); the equivalent holds it exactly, but it raises the
                  crossover that the lag is measured against          (never flagged alone)
 
@@ -88,8 +90,27 @@ def mechanisms(p):
     if any(math.isfinite(v) for v in limits.values()):
         out["limits"] = base.replace(**limits)
     if p.FSJ > 0 or p.FDJ > 0:
-        out["friction"] = base.replace(FSJ=p.FSJ, FDJ=p.FDJ, friction=p.friction, DV=p.DV)
+        # Friction acts through the drive's compliance, which winds up by FSJ/stiffness
+        # before the surface breaks away (stick-slip): the check keeps the compliance.
+        out["friction"] = base.replace(FSJ=p.FSJ, FDJ=p.FDJ, friction=p.friction, DV=p.DV,
+                                       **_compliance(p))
     return out
+
+
+def _compliance(p):
+    """The parameters of the drive's compliance in `p`: the oil column (EHSA,
+    compressible) or the transmission spring (EMA, finite KT)."""
+    if isinstance(p, EHSA):
+        return {"compressible": True, "BE": p.BE, "VJ": p.VJ} if p.compressible else {}
+    return {"KT": p.KT, "CT": p.CT} if math.isfinite(p.KT) else {}
+
+
+def compliance_stiffness(p):
+    """The stiffness [N/m] of the drive's compliance: 2·BE·AJ²/VJ of the oil column,
+    KT of the transmission; inf when rigid."""
+    if isinstance(p, EHSA):
+        return 2.0 * p.BE * p.AJ**2 / p.VJ if p.compressible else math.inf
+    return p.KT
 
 
 def explain(cmp, t_end=None, dt=None):
@@ -216,8 +237,11 @@ def _orifice(p, eq, base, run, peak):
 
 def _friction(p, eq, base, run, peak):
     band = p.FSJ / eq.msd.Krel if eq.msd.Krel > 0 else math.inf
-    return band / peak, (f"friction FSJ = {p.FSJ:g} N: dead band FSJ/Krel = "
-                         f"{band * 1e3:.3g} mm = {band / peak:.3g} of the peak motion")
+    wind = p.FSJ / compliance_stiffness(p)
+    words = (f"friction FSJ = {p.FSJ:g} N: dead band FSJ/Krel = {band * 1e3:.3g} mm"
+             + (f" plus the drive's wind-up FSJ/stiffness = {wind * 1e3:.3g} mm" if wind else "")
+             + f" = {(band + wind) / peak:.3g} of the peak motion")
+    return (band + wind) / peak, words
 
 
 NUMBERS = {"lag": _lag, "resonance": _resonance, "transmission": _transmission,

@@ -45,7 +45,9 @@ def add_parsers(subs):
                     help="sine amplitudes of the measured curves, units allowed (default: "
                          "0.01, 1 and 3 times the one that reaches the rate limit)")
     fr.add_argument("--out", metavar="FILE", help="write the Bode figure (.png, .svg, .pdf)")
-    fr.add_argument("--json", action="store_true", help="print the bandwidths as JSON")
+    fr.add_argument("--json", action="store_true",
+                    help="print every curve as JSON: w, gain, phase, bandwidths, margins, "
+                         "peaks at the resonances, the limits reached")
     fr.set_defaults(func=cmd_freqresp)
 
     va = subs.add_parser("validity", help="where the equivalent MSD may be trusted: a map")
@@ -94,14 +96,21 @@ def cmd_freqresp(args):
     amplitudes = [freqresp.amplitude(a) for a in args.amplitudes] if args.amplitudes else None
     fr = freqresp.analyse(p, amplitudes)
     if args.out:
-        fr.plot(args.out)
-    rows = fr.table()
+        fr.plot(args.out, _name(args))
     if args.json:
-        print(json_text(rows))
+        print(json_text(fr.to_dict()))
         return
-    for r in rows:
+    for r in fr.table():
+        flag = f"   reaches {', '.join(r['limits_reached'])}" if r["limits_reached"] else ""
         print(f"{r['curve']:<28} -3 dB {_hz(r['bandwidth_3db'])}   -90 deg "
-              f"{_hz(r['bandwidth_90'])}")
+              f"{_hz(r['bandwidth_90'])}{flag}")
+
+
+def _name(args):
+    """The actuator's name for titles: its parameter file's stem, or 'default'."""
+    import os
+
+    return os.path.splitext(os.path.basename(args.params))[0] if args.params else "default"
 
 
 def _hz(w):

@@ -10,6 +10,14 @@ sweep: each point is then a steady state). Saturations and friction make it depe
 A: once the EHSA's spool saturates its surface rate is held at vmax = GQ·XSM/AJ (the
 EMA's at its no-load speed at VSAT, equivalence.rate_limit), so a sine of amplitude A is
 rate-limited where A·ω·|G(jω)| > vmax, and its fundamental is at most (4/π)·vmax/ω.
+
+Sized to the actuator (DESIGN §7.4): the default amplitudes come from the rate limit and
+the stroke (none rests on a stop); a measured point that reaches a limit (current,
+spool, pressure, voltage, end stop) is flagged with its name; the frequency grid is
+refined around every lightly damped pole pair of the linearised model (the oil column,
+a second-order valve, a transmission), so a resonance's peak and its 180-degree phase
+swing are resolved; every phase is unwrapped, a measured curve's along the linearised
+one (the branch that follows its change between neighbouring points).
 """
 
 import math
@@ -35,7 +43,13 @@ SETTLE = 10.0  # transient time in slowest time constants of the linearised mode
 SETTLE_PERIODS = 6
 PERIODS = 3  # whole periods the fundamental is fitted over
 POINTS = 200  # frequencies of a linear curve
-MEASURED_POINTS = 16  # frequencies of a measured curve
+MEASURED_POINTS = 16  # frequencies of a measured curve, besides those at resonances
+LIGHT = 0.3  # pole pairs damped less than this are resolved by extra points
+# Around a resonance of damping ratio z at wr: RES_POINTS linear-curve points (and
+# RES_MEASURED measured ones) over wr·(1 ± RES_SPAN·z), spaced finer than the z·wr over
+# which the phase swings by 90 degrees.
+RES_SPAN, RES_POINTS, RES_MEASURED = 6.0, 61, 13
+STROKE_SHARE = 0.8  # the largest default amplitude keeps the peak position within this share of XJM
 HALF_POWER_DB = -10.0 * math.log10(2.0)  # "-3 dB"
 
 
@@ -53,6 +67,8 @@ class Curve:
     reference: float
     amplitude: float = math.nan
     exact: object = None
+    guide: object = None  # the linearised curve's unwrapped phase [deg] at w
+    at_limit: tuple = ()  # per point, the limits the measuring run reached
 
     @property
     def mag_db(self):
@@ -60,7 +76,39 @@ class Curve:
 
     @property
     def phase_deg(self):
-        return np.degrees(np.unwrap(np.angle(self.h)))
+        if self.guide is None:
+            return np.degrees(np.unwrap(np.angle(self.h)))
+        return unwrap_along(np.degrees(np.angle(self.h)), self.guide)
+
+    @property
+    def limits_reached(self):
+        """The limits any measuring run of the curve reached, in the kernel's order."""
+        return sorted({name for names in self.at_limit for name in names})
+
+    def peak(self, w0, z):
+        """The frequency [rad/s] of the gain's local maximum nearest a resonance at w0
+        of damping ratio z, NaN when the gain has none there: refined on the exact
+        response of a linear curve, by a parabola in log w through the three highest
+        samples of a measured one."""
+        span = max(RES_SPAN * z, 0.02)
+        near = np.flatnonzero(np.abs(self.w / w0 - 1.0) <= span)
+        if near.size < 3:
+            return math.nan
+        g = self.mag_db[near]
+        k = int(np.argmax(g))
+        if k in (0, near.size - 1):
+            return math.nan  # the gain rises to the window's edge: no peak here
+        j = near[k]
+        if self.exact is not None:
+            from scipy.optimize import minimize_scalar
+
+            f = lambda x: -abs(self.exact(math.exp(x)))
+            res = minimize_scalar(f, bounds=(math.log(self.w[j - 1]), math.log(self.w[j + 1])),
+                                  method="bounded", options={"xatol": 1e-9})
+            return float(math.exp(res.x))
+        x, y = np.log(self.w[j - 1:j + 2]), self.mag_db[j - 1:j + 2]
+        a, b, _ = np.polyfit(x, y, 2)
+        return float(math.exp(-b / (2 * a))) if a < 0 else float(self.w[j])
 
     @property
     def bandwidth_3db(self):
@@ -94,6 +142,38 @@ class Curve:
         return float(brentq(f, lo, hi, xtol=1e-12 * hi))
 
 
+def unwrap_along(phase, guide):
+    """`phase` [deg] (each in (-180, 180]) on the 360-degree branches that follow
+    `guide` [deg], an unwrapped phase at the same points: the first point takes the
+    branch nearest the guide, each next one the branch nearest the previous point plus
+    the guide's change between the two (a resonance may swing 180 degrees between two
+    measured points; the guide says which way)."""
+    phase, guide = np.asarray(phase, float), np.asarray(guide, float)
+    out = np.empty_like(phase)
+    expected = guide[0]
+    for k in range(len(phase)):  # one per measured point (tens), not per time step
+        if k:
+            expected = out[k - 1] + guide[k] - guide[k - 1]
+        out[k] = phase[k] + 360.0 * np.round((expected - phase[k]) / 360.0)
+    return out
+
+
+def resonances(p):
+    """[(wr [rad/s], z [-])]: the lightly damped (z < LIGHT) pole pairs of `p`
+    linearised about rest, slowest first."""
+    poles = np.linalg.eigvals(_system(p).A)
+    pairs = poles[poles.imag > 0]
+    out = [(float(abs(q)), float(-q.real / abs(q))) for q in pairs]
+    return sorted((wr, z) for wr, z in out if z < LIGHT)
+
+
+def refined(w, p, points=RES_POINTS):
+    """The grid `w` with `points` more around each resonance of `p` inside it."""
+    extra = [wr * (1.0 + np.linspace(-1.0, 1.0, points) * min(RES_SPAN * z, 0.5))
+             for wr, z in resonances(p) if w[0] < wr < w[-1]]
+    return np.unique(np.concatenate([np.asarray(w, float), *extra])) if extra else w
+
+
 def crossing(w, y, level):
     """The first w where y falls to `level`, interpolated in log w; NaN if it never does."""
     below = np.flatnonzero(y <= level)
@@ -108,11 +188,13 @@ def crossing(w, y, level):
 
 def default_band(p):
     """Frequencies [rad/s] from wn/50 (or a tenth of the slow pole, for a heavily damped
-    loop whose -3 dB point lies far below wn) to 5·wn of the equivalent."""
+    loop whose -3 dB point lies far below wn) to 5·wn of the equivalent, or to twice the
+    fastest lightly damped resonance of the full model when that lies beyond."""
     eq = equivalent(p)
     m = eq.msd
     slow = float(np.min(np.abs(np.roots([m.M, m.Cass + m.Crel, m.Kass + m.Krel]))))
-    return min(eq.wn / 50.0, slow / 10.0), 5.0 * eq.wn
+    top = max([5.0 * eq.wn] + [2.0 * wr for wr, _ in resonances(p)])
+    return min(eq.wn / 50.0, slow / 10.0), top
 
 
 def linear_curves(p, w):
@@ -184,7 +266,8 @@ def settle_time(p):
 
 
 def measure_point(p, amplitude, w, settle, dt, periods=PERIODS):
-    """The fundamental response (complex, [m/m]) of the nonlinear model to A·sin(wt)."""
+    """(the fundamental response (complex, [m/m]) of the nonlinear model to A·sin(wt),
+    the names of the limits its run reached)."""
     period = 2.0 * math.pi / w
     t_end = (max(math.ceil(settle / period), SETTLE_PERIODS) + periods) * period
     # Keep ~100 samples a period: the fit needs no more, and a slow loop's settling
@@ -196,17 +279,25 @@ def measure_point(p, amplitude, w, settle, dt, periods=PERIODS):
     t, x = r.t[fit], r.position[fit]
     basis = np.column_stack([np.sin(w * t), np.cos(w * t), np.ones_like(t)])
     (a, b, _), *_ = np.linalg.lstsq(basis, x, rcond=None)
-    return complex(a, b) / amplitude
+    reached = tuple(name for name in r.limits_reached if name != "sticking")
+    return complex(a, b) / amplitude, reached
 
 
-def measure(p, amplitude, w, dt=None, periods=PERIODS):
+def measure(p, amplitude, w, dt=None, periods=PERIODS, guide=None):
     """The measured curve of the nonlinear model at command amplitude [m]; dt [s]
-    defaults to linear.accurate_dt."""
+    defaults to linear.accurate_dt; `guide`, a linear Curve whose phase the measured
+    one is unwrapped along (default: the linearised model's)."""
     settle = settle_time(p)
     dt = linear.accurate_dt(p) if dt is None else dt
-    h = np.array([measure_point(p, amplitude, wi, settle, dt, periods) for wi in w])
-    return Curve(f"measured, A = {amplitude * 1e3:g} mm", np.asarray(w, float), h,
-                 abs(h[0]), amplitude)
+    w = np.asarray(w, float)
+    points = [measure_point(p, amplitude, wi, settle, dt, periods) for wi in w]
+    h = np.array([h for h, _ in points])
+    sys = linear.linearise(p)
+    lin = linear.frequency_response(sys, w) if guide is None else \
+        np.array([guide.exact(wi) for wi in w])
+    return Curve(f"measured, A = {amplitude * 1e3:g} mm", w, h, abs(h[0]), amplitude,
+                 guide=np.degrees(np.unwrap(np.angle(lin))),
+                 at_limit=tuple(names for _, names in points))
 
 
 @dataclass(frozen=True, eq=False)
@@ -217,20 +308,59 @@ class FrequencyResponse:
     curves: list
 
     def table(self):
-        """Per curve: label, amplitude [m], bandwidths [rad/s] at -3 dB and -90 deg."""
+        """Per curve: label, amplitude [m], bandwidths [rad/s] at -3 dB and -90 deg, the
+        limits its runs reached."""
         return [{"curve": c.label, "amplitude": c.amplitude, "bandwidth_3db": c.bandwidth_3db,
-                 "bandwidth_90": c.bandwidth_90} for c in self.curves]
+                 "bandwidth_90": c.bandwidth_90, "limits_reached": c.limits_reached}
+                for c in self.curves]
 
-    def plot(self, path=None):
-        return plot_bode(self, path)
+    def to_dict(self):
+        """Per curve, the table's row with w [rad/s], gain [dB], unwrapped phase [deg],
+        the limits reached at each point, the loop's gain and phase margins read off the
+        curve (L = T/(1 - T)) and its peaks at the resonances of the linearised model."""
+        res = resonances(self.params) if not isinstance(self.params, MSD) else []
+        rows = []
+        for c, row in zip(self.curves, self.table()):
+            row.update(w=c.w.tolist(), gain_db=c.mag_db.tolist(), phase_deg=c.phase_deg.tolist(),
+                       margins=curve_margins(c),
+                       peaks=[{"resonance": wr, "damping": z, "peak": c.peak(wr, z)}
+                              for wr, z in res])
+            if c.at_limit:
+                row["at_limit"] = [list(names) for names in c.at_limit]
+            rows.append(row)
+        return rows
+
+    def plot(self, path=None, name=None):
+        return plot_bode(self, path, name)
 
 
 def default_amplitudes(p, curve):
     """DEFAULT_SHARES of the rate-limited amplitude vmax/(wb·|G(wb)|) at the -3 dB
-    bandwidth wb of the linearised `curve`, rounded to two digits [m]."""
+    bandwidth wb of the linearised `curve`, each at most the amplitude whose peak
+    position (the curve's peak gain times it) stays within STROKE_SHARE of the stroke
+    XJM, rounded to two digits [m], repeats dropped."""
     wb = curve.bandwidth_3db
     limit = rate_limit(p) / (wb * abs(curve.exact(wb)))
-    return [float(f"{share * limit:.2g}") for share in DEFAULT_SHARES]
+    stroke = STROKE_SHARE * getattr(p, "XJM", math.inf) / max(1.0, float(np.max(np.abs(curve.h))))
+    out = []
+    for share in DEFAULT_SHARES:
+        a = float(f"{min(share * limit, stroke):.2g}")
+        if a not in out:
+            out.append(a)
+    return out
+
+
+def curve_margins(c):
+    """Gain margin [dB] and phase margin [deg] of the loop L = T/(1 - T) read off the
+    curve's samples (freqresp.loop_margins has the linearised loop's, on a fine grid)."""
+    import control
+
+    t = c.h
+    with np.errstate(divide="ignore", invalid="ignore"):
+        gm, pm, _, wpc, wgc, _ = control.stability_margins(control.frd(t / (1.0 - t), c.w))
+    return {"gain_margin_db": 20.0 * math.log10(gm) if np.isfinite(gm) and gm > 0 else math.inf,
+            "phase_margin_deg": float(pm), "phase_crossover": float(wpc),
+            "gain_crossover": float(wgc)}
 
 
 def analyse(p, amplitudes=None, w=None, measured_w=None, dt=None):
@@ -238,12 +368,17 @@ def analyse(p, amplitudes=None, w=None, measured_w=None, dt=None):
     model, stepped-sine measurements at each command amplitude [m] (default:
     default_amplitudes)."""
     lo, hi = default_band(p)
-    w = np.geomspace(lo, hi, POINTS) if w is None else np.asarray(w, float)
-    curves = linear_curves(p, w)
-    if not isinstance(p, MSD):
+    full = not isinstance(p, MSD)
+    if w is None:
+        w = np.geomspace(lo, hi, POINTS)
+        w = refined(w, p) if full else w
+    curves = linear_curves(p, np.asarray(w, float))
+    if full:
         amplitudes = default_amplitudes(p, curves[1]) if amplitudes is None else amplitudes
-        mw = np.geomspace(lo, hi, MEASURED_POINTS) if measured_w is None else measured_w
-        curves += [measure(p, amplitude(a), mw, dt) for a in amplitudes]
+        if measured_w is None:
+            measured_w = refined(np.geomspace(lo, hi, MEASURED_POINTS), p, RES_MEASURED)
+        curves += [measure(p, amplitude(a), measured_w, dt, guide=curves[1])
+                   for a in amplitudes]
     return FrequencyResponse(p, curves)
 
 
@@ -255,26 +390,41 @@ def amplitude(text):
     return value
 
 
-def plot_bode(fr, path=None):
-    """Gain [dB] and phase [deg] against frequency [Hz], every curve on one figure, the
-    bandwidths in the legend."""
-    from .plots import finish, plt
+def plot_bode(fr, path=None, name=None):
+    """Gain [dB] and unwrapped phase [deg] against frequency [Hz], every curve on one
+    figure, the bandwidths in the legend; measured points at which a limit was reached
+    drawn as crosses, the limits named in the legend. `name` says which actuator."""
+    from .plots import finish, hz_axis, plt
 
-    fig, (mag, pha) = plt.subplots(2, 1, sharex=True, figsize=(7, 6))
+    fig, (mag, pha) = plt.subplots(2, 1, sharex=True, figsize=(8, 7))
     for c in fr.curves:
         measured = math.isfinite(c.amplitude)
-        style = {"marker": "o", "ms": 4, "lw": 1} if measured else {"lw": 1.5}
-        label = (f"{c.label}: -3 dB {c.bandwidth_3db / (2 * math.pi):.3g} Hz, "
-                 f"-90° {c.bandwidth_90 / (2 * math.pi):.3g} Hz")
+        style = {"marker": "o", "ms": 3, "lw": 1} if measured else {"lw": 1.5}
+        label = (f"{c.label}: -3 dB {_hz_text(c.bandwidth_3db)}, "
+                 f"-90° {_hz_text(c.bandwidth_90)}")
+        if c.limits_reached:
+            label += f"; reaches {', '.join(c.limits_reached)} (x)"
         f = c.w / (2.0 * math.pi)
-        mag.semilogx(f, c.mag_db, label=label, **style)
-        pha.semilogx(f, c.phase_deg, **style)
+        line, = mag.semilogx(f, c.mag_db, label=label, **style)
+        pha.semilogx(f, c.phase_deg, color=line.get_color(), **style)
+        hit = np.array([bool(names) for names in c.at_limit]) if c.at_limit else None
+        if hit is not None and hit.any():
+            for ax, y in ((mag, c.mag_db), (pha, c.phase_deg)):
+                ax.plot(f[hit], y[hit], "x", color="k", ms=7, mew=1.5, zorder=5)
     mag.set_ylabel("XJ/ComC [dB]")
     pha.set_ylabel("phase [deg]")
     pha.set_xlabel("frequency [Hz]")
     pha.axhline(-90.0, color="k", lw=0.5, ls=":")
     for ax in (mag, pha):
         ax.grid(True, which="both", alpha=0.3)
-    mag.legend(loc="lower left", fontsize=7)
-    fig.suptitle(f"{fr.params.MODEL.upper()}: frequency response of the position")
-    return finish(fig, path)
+    hz_axis(pha)
+    fig.legend(*mag.get_legend_handles_labels(), loc="lower center", fontsize=7, ncol=1,
+               frameon=False)
+    who = f"{fr.params.MODEL.upper()}{' ' + name if name else ''}"
+    fig.suptitle(f"{who}: frequency response of the position to sine commands")
+    fig.tight_layout(rect=(0, 0.01 + 0.022 * len(fr.curves), 1, 1))
+    return finish(fig, path, layout=False)
+
+
+def _hz_text(w):
+    return "not reached" if not math.isfinite(w) else f"{w / (2 * math.pi):.3g} Hz"
