@@ -5,7 +5,7 @@
 
 import math
 
-from .cli import PLOT_FORMATS, _add_params, _count, load_params
+from .cli import PLOT_FORMATS, _add_params, _count, _seconds, load_params
 from .errors import ParameterError
 from .files import check_output, json_text
 from .units import to_si
@@ -53,8 +53,16 @@ def add_parsers(subs):
     va = subs.add_parser("validity", help="where the equivalent MSD may be trusted: a map")
     _add_params(va)
     va.add_argument("--x", metavar="NAME:LO:HI[:N]",
-                    help="x axis: amplitude, slope, load or a parameter (default: amplitude)")
-    va.add_argument("--y", metavar="NAME:LO:HI[:N]", help="y axis (default: TSV, or L)")
+                    help="x axis: amplitude, slope, load, load_share or a parameter (default: "
+                         "amplitude about the design step, or load_share with the orifice law)")
+    va.add_argument("--y", metavar="NAME:LO:HI[:N]",
+                    help="y axis (default: WSV of a second-order valve, TSV of a first-order "
+                         "one, L of an EMA, over its value /10 .. x10)")
+    va.add_argument("--t-end", type=_seconds, default=None, metavar="T",
+                    help="run length [s] (default: 8 of the equivalent's slowest time "
+                         "constants, at least 0.05 s)")
+    va.add_argument("--json", action="store_true",
+                    help="print the grid, the errors, the limits and the boundary as JSON")
     va.add_argument("--n", type=_count, default=40,
                     help="points per axis when NAME:LO:HI gives no N (default 40)")
     va.add_argument("--out", default="servotwin-validity", metavar="DIR",
@@ -125,8 +133,12 @@ def cmd_validity(args):
     p = load_params(args)
     x = validity.parse_axis(p, args.x, args.n) if args.x else None
     y = validity.parse_axis(p, args.y, args.n) if args.y else None
-    m = validity.validity_map(p, x, y, n=args.n)
-    print(validity.write(m, args.out), end="")
+    m = validity.validity_map(p, x, y, t_end=args.t_end, n=args.n)
+    text = validity.write(m, args.out, _name(args))
+    if args.json:
+        print(json_text(m.to_dict()))
+        return
+    print(text, end="")
     print(f"wrote validity.png, validity.csv and boundary.txt to {args.out}")
 
 

@@ -30,13 +30,24 @@ def plain(value, _=None):
     return f"{value:.6g}" if abs(value) < 1e6 else f"{value:,.0f}"
 
 
+_ENG = EngFormatter(sep="")
+
+
+def tick(value, _=None):
+    """A tick label in the axis's display unit: a plain number from 0.001 to 10,000
+    (0.05, 2, 350), engineering notation beyond (20k, 1.5M; 500µ)."""
+    if value == 0 or 1e-3 <= abs(value) < 1e4:
+        return f"{value:.6g}"
+    return _ENG.format_data(value)
+
+
 def engineering(ax, which="both"):
-    """Engineering tick labels (1k, 10k, 100k; 2m, 500µ) on the x and/or y axis of `ax`,
-    minor ones hidden on a log axis so that labels never overlap."""
+    """Tick labels by `tick` on the x and/or y axis of `ax`, minor ones hidden on a log
+    axis so that labels never overlap."""
     for axis, name in ((ax.xaxis, "x"), (ax.yaxis, "y")):
         if which not in ("both", name):
             continue
-        axis.set_major_formatter(EngFormatter(sep=""))
+        axis.set_major_formatter(FuncFormatter(tick))
         if axis.get_scale() == "log":
             axis.set_minor_formatter(NullFormatter())
 
@@ -48,7 +59,14 @@ def hz_axis(ax):
 
 
 def plain_colorbar(bar):
-    """A colour bar labelled in plain numbers (9.2, not 9.2×10⁰), minor labels off."""
+    """A colour bar labelled in plain numbers (9.2, not 9.2×10⁰), minor labels off; a
+    log bar that spans less than two decades gets ticks at 1, 2 and 5 of each."""
+    from matplotlib.colors import LogNorm
+    from matplotlib.ticker import LogLocator
+
+    norm = bar.mappable.norm
+    if isinstance(norm, LogNorm) and norm.vmax / norm.vmin < 100:
+        bar.ax.yaxis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
     bar.ax.yaxis.set_major_formatter(FuncFormatter(plain))
     bar.ax.yaxis.set_minor_formatter(NullFormatter())
 
@@ -181,4 +199,4 @@ def finish(fig, path, layout=True):
 
 
 __all__ = ["display", "engineering", "finish", "groups", "heatmap", "hz_axis", "plain",
-           "plain_colorbar", "plot_comparison", "plot_result", "plt"]
+           "plain_colorbar", "plot_comparison", "plot_result", "plt", "tick"]
