@@ -19,6 +19,7 @@ from . import cli, sweep
 from .batch import metric_names
 from .errors import ParameterError
 from .files import check_output
+from .metrics import keys as of_result_keys
 
 MODELS = ("ehsa", "ema", "msd")
 
@@ -53,7 +54,9 @@ def add_parsers(subparsers):
                      help=f"time step [s] (default {DEFAULT_DT})")
     sub.add_argument("--metric", action="append", default=[], metavar="NAME",
                      help="metric to print and plot (the first): final, peak, t_peak, "
-                          "overshoot, max_diff, max_rel_diff, limit_*")
+                          "overshoot, max_diff, max_rel_diff, limit_* (in the kernel), or any "
+                          "key of metrics.of_result: rise_time, settling_time_2, peak_rate, "
+                          "peak_rate_use, XS_use, ... (from each run's trajectory)")
     sub.add_argument("--out", metavar="FILE", help="write the runs as .nc, .parquet or .csv")
     sub.add_argument("--plot", metavar="FILE",
                      help="heat-map (2 axes), line (1 axis) or histogram (Monte Carlo)")
@@ -73,14 +76,19 @@ def cmd_sweep(args):
     base = cli.load_params(args)
     axes, vary, attrs = _runs(args, base)
     metrics = _metrics(args, base)
+    kernel = metric_names(base)
+    extra = [name for name in metrics if name not in kernel]
     start = time.perf_counter()
     ds = sweep.run(base, vary, args.command, args.load, args.t_end, args.dt, chunk=args.chunk,
-                   scheduler=args.scheduler, progress=sys.stderr.isatty(), attrs=attrs)
+                   scheduler=args.scheduler, progress=sys.stderr.isatty(), attrs=attrs,
+                   extra=extra)
     seconds = time.perf_counter() - start
     if args.out:
         sweep.write(ds, args.out)
     if args.plot:
-        sweep.figure(ds, metrics[0], axes, args.plot)
+        name = f"{args.params} " if args.params else ""
+        scenario = (f"{name}command {args.command or 'none'}, load {args.load or 'none'}")
+        sweep.figure(ds, metrics[0], axes, args.plot, scenario)
     where = f"on Dask ({args.scheduler})" if args.scheduler else "on this machine"
     print(f"{base.MODEL}: {ds.sizes['run']} runs of {args.t_end:g} s in {seconds:.3g} s {where}")
     for name in metrics:
@@ -117,7 +125,7 @@ def _runs(args, base):
 
 def _metrics(args, base):
     """The metrics asked for, checked before any run; by default the first one."""
-    known = metric_names(base)
+    known = list(dict.fromkeys([*metric_names(base), *of_result_keys(base)]))
     for name in args.metric:
         if name not in known:
             raise ParameterError(f"--metric {name!r} is not known; use one of "

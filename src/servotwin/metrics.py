@@ -107,6 +107,50 @@ def _ema_type():
     return EMA
 
 
+def keys(p):
+    """The keys of_result gives for a run of parameter set `p`, in its order."""
+    from .models import msd
+    from .simulate import FULL_MODELS
+
+    module = FULL_MODELS.get(type(p))
+    channels = {name for name, _, _ in (module.CHANNELS if module else msd.CHANNELS)}
+    limited = [name for name, limit in LIMIT_OF.items()
+               if name in channels and hasattr(p, limit)]
+    return ["final", "steady_state_error", *STEP_KEYS, *RAMP_KEYS, "peak_rate",
+            "peak_rate_use", *(k for name in limited for k in (f"peak_{name}", f"{name}_use"))]
+
+
+SAMPLES = 4000  # samples per run kept for of_batch (the crossing times are interpolated)
+
+
+def of_batch(base, vary, command, load, t_end, dt, names, parallel=True):
+    """{name: (("run",), values)}: the of_result metrics `names` of each run of a batch
+    (servotwin.simulate_batch of `base` with `vary`), from its trajectory kept at about
+    SAMPLES samples; one of_result per run."""
+    from . import signals
+    from .batch import simulate_batch
+    from .results import Result
+    from .simulate import steps
+
+    every = max(1, math.ceil(steps(t_end, dt) / SAMPLES))
+    ds = simulate_batch(base, vary=vary, command=command, load=load, t_end=t_end, dt=dt,
+                        keep="trajectory", every=every, parallel=parallel)
+    cmd = signals.parse(command if command is not None else signals.Zero(), "command")
+    runs = ds.sizes["run"]
+    channels = [name for name in ds.data_vars if "time" in ds[name].dims]
+    units = {name: ds[name].attrs.get("units", "") for name in channels}
+    t = ds["time"].values
+    out = {name: np.empty(runs) for name in names}
+    for r in range(runs):  # one per run, not per step
+        p = base.replace(**{k: float(v[r]) for k, v in vary.items()})
+        result = Result(base.MODEL, p, t, {c: ds[c].values[r] for c in channels}, units)
+        values = of_result(result, command=cmd)
+        for name in names:
+            out[name][r] = values[name]
+    return {name: (("run",), values, {"units": unit_of(name) if unit_of(name) != "-" else "1"})
+            for name, values in out.items()}
+
+
 def step_metrics(t, x):
     """Rise time, settling times and overshoot of x(t) from x[0] to x[-1]."""
     change = x[-1] - x[0]

@@ -18,6 +18,8 @@ SHOWN = {"m": (1e3, "mm"), "m/s": (1e3, "mm/s"), "A": (1e3, "mA"), "Pa": (1e-6, 
 
 # A motor current is tens of amperes, a servovalve current tens of milliamperes.
 SHOWN_CHANNEL = {"I": (1.0, "A")}
+# Units whose parameters are usually small: shown scaled when every value is below 1
+SMALL = {"s": (1e3, "ms"), "H": (1e3, "mH"), "m": (1e3, "mm")}
 SCALE_SHARE = 5.0  # signals of one unit share a panel when their peaks are within this
 
 
@@ -182,7 +184,8 @@ def display(cls, name, values):
         return np.asarray(values, float), ""
     values = np.asarray(values, float)
     if not spec.display or spec.display == spec.unit:
-        return values, spec.unit
+        factor, unit = SMALL.get(spec.unit, (1.0, spec.unit))
+        return (values * factor, unit) if np.max(np.abs(values)) < 1 else (values, spec.unit)
     return np.array([from_si(v, spec.unit, spec.display) for v in values]), spec.display
 
 

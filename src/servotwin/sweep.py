@@ -32,6 +32,7 @@ DISTRIBUTIONS = ("uniform", "normal")
 # Run-steps per chunk: about half a second of a core (EHSA 3.6e7 run-steps/s on 2 threads)
 RUN_STEPS_PER_TASK = {"ehsa": 1e7, "ema": 1e7, "msd": 3e8}
 OUTPUTS = {".nc", ".parquet", ".csv"}
+EXTRA_RUNS = 256  # runs per chunk whose trajectories are kept for metrics.of_batch
 FIGURES = {".png", ".svg", ".pdf"}
 
 
@@ -136,8 +137,11 @@ def monte_carlo(base, tolerances, samples, seed):
 
 # running ---------------------------------------------------------------------------
 def run(base, vary, command=None, load=None, t_end=DEFAULT_T_END, dt=DEFAULT_DT,
-        keep="metrics", chunk=None, scheduler=None, progress=False, attrs=None):
+        keep="metrics", chunk=None, scheduler=None, progress=False, attrs=None, extra=()):
     """All runs of `vary` ({name: values}, one per run) over `base`, in chunks.
+
+    extra: metrics.of_result keys to add to the kernel's metrics (rise_time, peak_rate,
+    ...), computed from each run's trajectory (metrics.of_batch).
 
     scheduler: None for this machine; "local" for a Dask LocalCluster of one worker
     process per core; "tcp://HOST:PORT" for a running Dask scheduler.
@@ -145,12 +149,12 @@ def run(base, vary, command=None, load=None, t_end=DEFAULT_T_END, dt=DEFAULT_DT,
     import xarray as xr
 
     runs = len(next(iter(vary.values()))) if vary else 1
-    size = chunk or chunk_size(base, t_end, dt)
+    size = chunk or chunk_size(base, t_end, dt, bool(extra))
     if not isinstance(size, int) or size < 1:
         raise ParameterError(f"--chunk {size!r}: use a whole number >= 1")
     bounds = [(lo, min(runs, lo + size)) for lo in range(0, runs, size)]
     jobs = [{k: v[lo:hi] for k, v in vary.items()} for lo, hi in bounds]
-    args = (command, load, t_end, dt, keep)
+    args = (command, load, t_end, dt, keep, tuple(extra))
     if scheduler is None:
         parts = [_chunk(base, part, *args, True) for part in _bar(jobs, progress, runs)]
     else:
@@ -161,14 +165,21 @@ def run(base, vary, command=None, load=None, t_end=DEFAULT_T_END, dt=DEFAULT_DT,
     return ds
 
 
-def chunk_size(base, t_end, dt):
-    """Runs per chunk: about half a second of a core."""
-    return max(1, int(RUN_STEPS_PER_TASK.get(base.MODEL, 2e7) // steps(t_end, dt)))
+def chunk_size(base, t_end, dt, trajectories=False):
+    """Runs per chunk: about half a second of a core (at most EXTRA_RUNS when each run's
+    trajectory is kept for metrics.of_batch)."""
+    size = max(1, int(RUN_STEPS_PER_TASK.get(base.MODEL, 2e7) // steps(t_end, dt)))
+    return min(size, EXTRA_RUNS) if trajectories else size
 
 
-def _chunk(base, vary, command, load, t_end, dt, keep, parallel):
-    return simulate_batch(base, vary=vary, command=command, load=load, t_end=t_end, dt=dt,
-                          keep=keep, parallel=parallel)
+def _chunk(base, vary, command, load, t_end, dt, keep, extra, parallel):
+    ds = simulate_batch(base, vary=vary, command=command, load=load, t_end=t_end, dt=dt,
+                        keep=keep, parallel=parallel)
+    if extra:
+        from .metrics import of_batch
+
+        ds = ds.assign(of_batch(base, vary, command, load, t_end, dt, extra, parallel))
+    return ds
 
 
 def _bar(jobs, progress, runs):
@@ -228,12 +239,15 @@ def write(ds, path):
                 frame.to_csv(tmp, index=False, float_format="%.10g")
 
 
-def figure(ds, metric, axes, path):
+def figure(ds, metric, axes, path, scenario=None):
     """A heat-map of `metric` over two sweep axes, a line over one, or (no axes: Monte
-    Carlo) its histogram; written whole or not at all."""
-    from .plots import finish, plt
+    Carlo) its histogram, axes in the parameters' display units; `scenario` (words) goes
+    into the title; written whole or not at all."""
+    from .cli import _model_sets
+    from .plots import display, engineering, finish, heatmap, plt
 
     check_output(path, FIGURES, "--plot")
+    cls = _model_sets()[ds.attrs["model"]]
     if metric not in ds.data_vars:
         raise OutputFileError(f"--metric {metric!r}: not in the results; use one of "
                               f"{', '.join(ds.data_vars)}")
@@ -243,18 +257,16 @@ def figure(ds, metric, axes, path):
     fig, ax = plt.subplots(figsize=(6.4, 4.8))
     names = list(axes)
     if len(names) == 2:
-        a, b = (np.asarray(axes[n]) for n in names)
-        mesh = ax.pcolormesh(b, a, values.reshape(len(a), len(b)), shading="nearest")
-        fig.colorbar(mesh, ax=ax, label=f"{metric} [{unit}]")
-        ax.set_xlabel(f"{names[1]} [{ds[names[1]].attrs['units']}]")
-        ax.set_ylabel(f"{names[0]} [{ds[names[0]].attrs['units']}]")
-        _log_axes(ax, a, b)
+        (a, ua), (b, ub) = (display(cls, n, axes[n]) for n in names)
+        heatmap(ax, fig, b, a, values.reshape(len(a), len(b)), f"{names[1]} [{ub}]",
+                f"{names[0]} [{ua}]", f"{metric} [{unit}]", (_is_log(b), _is_log(a)))
     elif len(names) == 1:
-        a = np.asarray(axes[names[0]])
+        a, ua = display(cls, names[0], axes[names[0]])
         ax.plot(a, values, "o-", ms=3)
-        ax.set_xlabel(f"{names[0]} [{ds[names[0]].attrs['units']}]")
+        ax.set_xlabel(f"{names[0]} [{ua}]")
         ax.set_ylabel(f"{metric} [{unit}]")
-        _log_axes(ax, None, a)
+        ax.set_xscale("log" if _is_log(a) else "linear")
+        engineering(ax)
     else:
         ax.hist(values, bins=min(100, max(10, int(math.sqrt(len(values))))))
         ax.set_xlabel(f"{metric} [{unit}]")
@@ -262,16 +274,19 @@ def figure(ds, metric, axes, path):
         seed = ds.attrs.get("seed")
         ax.set_title(f"{len(values)} runs" + (f", seed {seed}" if seed is not None else ""))
     ax.grid(True, alpha=0.3)
-    fig.suptitle(f"{ds.attrs['model'].upper()}: {metric}")
+    fig.suptitle(f"{ds.attrs['model'].upper()}: {metric}"
+                 + (f" ({scenario}, {ds.attrs.get('t_end', 0) * 1e3:g} ms)" if scenario else ""),
+                 fontsize=10)
     finish(fig, path)
 
 
-def _log_axes(ax, rows, cols):
-    for values, setter in ((rows, ax.set_yscale), (cols, ax.set_xscale)):
-        if values is not None and len(values) > 2 and np.all(values > 0):
-            ratios = values[1:] / values[:-1]
-            if np.allclose(ratios, ratios[0]) and not np.isclose(ratios[0], 1.0):
-                setter("log")
+def _is_log(values):
+    """Whether sweep values are evenly spaced in log (a log axis), not in lin."""
+    values = np.asarray(values, float)
+    if len(values) <= 2 or not np.all(values > 0):
+        return False
+    ratios = values[1:] / values[:-1]
+    return bool(np.allclose(ratios, ratios[0]) and not np.isclose(ratios[0], 1.0))
 
 
 __all__ = ["Tolerance", "axis", "chunk_size", "figure", "grid", "monte_carlo",
