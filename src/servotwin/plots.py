@@ -80,7 +80,10 @@ def groups(result, names):
     out = []
     for name in names:
         unit = result.units[name]
-        peak = float(np.max(np.abs(result.channels[name]))) or 1e-300
+        peak = float(np.max(np.abs(result.channels[name])))
+        if peak == 0 and name in ("FR", "F", "ComC", "y") and len(names) > 1:
+            continue  # an input that is off: no panel of zeros
+        peak = peak or 1e-300
         for group in out:
             if group["unit"] == unit and group["name"] == _shown(unit, name)[1] \
                     and 1 / SCALE_SHARE <= peak / group["peak"] <= SCALE_SHARE:
@@ -96,7 +99,8 @@ def scenario_text(result):
     """The scenario in words from the run's inputs: the command's and the load's peak."""
     cmd = result["ComC" if "ComC" in result.channels else "y"]
     load = result["FR" if "FR" in result.channels else "F"]
-    parts = [f"command to {plain(float(cmd[np.argmax(np.abs(cmd))]) * 1e3)} mm"]
+    parts = [f"command to {plain(float(cmd[np.argmax(np.abs(cmd))]) * 1e3)} mm"
+             if np.any(cmd != 0) else "no command"]
     if np.any(load != 0):
         parts.append(f"load {plain(float(load[np.argmax(np.abs(load))]) * 1e-3)} kN")
     return ", ".join(parts) + f", {plain(result.t[-1] * 1e3)} ms"
@@ -111,7 +115,7 @@ def plot_result(result, path=None, channels=None, title=None):
         factor, label = _shown(result.units[group[0]], group[0])
         for name in group:
             ax.plot(result.t * 1e3, result.channels[name] * factor, label=name)
-        ax.set_ylabel(f"{', '.join(group) if len(group) < 3 else ''} [{label}]".strip())
+        ax.set_ylabel(f"{', '.join(group)} [{label}]")
         _side_legend(ax)
     _time_axis(axes[-1, 0])
     fig.suptitle(title or f"{result.model.upper()} response: {scenario_text(result)}",
