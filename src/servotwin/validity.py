@@ -45,6 +45,8 @@ from .equivalence import equivalent
 from .errors import OutputFileError, ParameterError
 from .linear import accurate_dt
 from .metrics import limit_use
+from .params import slips
+from .params.effect import refuse_inactive
 from .simulate import DEFAULT_T_END, FULL_MODELS, simulate
 from .units import to_si
 
@@ -198,7 +200,8 @@ def point(p, x, y, xv, yv):
     """(params, drive, dt) of one grid point; drive maps each scenario axis to its value
     (a load share to its load; with no command axis, the design step is the command)."""
     values = {x.name: float(xv), y.name: float(yv)}
-    q = p.replace(**{k: v for k, v in values.items() if k not in SCENARIO_AXES})
+    # The axis values are SI made here, not typed: no bare-number hints on q.
+    q = dataclasses.replace(p, **{k: v for k, v in values.items() if k not in SCENARIO_AXES})
     drive = {k: v for k, v in values.items() if k in SCENARIO_AXES}
     if "load_share" in drive:
         drive["load"] = drive.pop("load_share") * stall(q)
@@ -343,9 +346,11 @@ def validity_map(p, x=None, y=None, t_end=None, n=40):
         x, y = x or spare.pop(0), y or spare.pop(0)
     if x.name == y.name:
         raise ParameterError(f"validity: both axes are {x.name!r}; choose two different ones")
+    refuse_inactive(p, [a.name for a in (x, y) if a.name not in SCENARIO_AXES], "axis")
     t_end = run_length(p) if t_end is None else t_end
     cache = {}  # unit runs of the equivalent, shared by all rows
-    rows = [_row(p, x, y, yv, t_end, cache) for yv in _bar(y.values, x, y)]
+    with slips.named(p):
+        rows = [_row(p, x, y, yv, t_end, cache) for yv in _bar(y.values, x, y)]
     error = np.array([r[0] for r in rows])
     unstable = np.array([r[3] for r in rows])
     limits, uses = ({name: np.array([[cell.get(name, 0.0) for cell in r[k]] for r in rows])
