@@ -5,7 +5,7 @@
 
 import math
 
-from .cli import PLOT_FORMATS, _add_params, _count, load_params
+from .cli import PLOT_FORMATS, _add_params, _count, _seconds, load_params
 from .errors import ParameterError
 from .files import check_output, json_text
 from .units import to_si
@@ -45,21 +45,32 @@ def add_parsers(subs):
                     help="sine amplitudes of the measured curves, units allowed (default: "
                          "0.01, 1 and 3 times the one that reaches the rate limit)")
     fr.add_argument("--out", metavar="FILE", help="write the Bode figure (.png, .svg, .pdf)")
-    fr.add_argument("--json", action="store_true", help="print the bandwidths as JSON")
+    fr.add_argument("--json", action="store_true",
+                    help="print every curve as JSON: w, gain, phase, bandwidths, margins, "
+                         "peaks at the resonances, the limits reached")
     fr.set_defaults(func=cmd_freqresp)
 
     va = subs.add_parser("validity", help="where the equivalent MSD may be trusted: a map")
     _add_params(va)
     va.add_argument("--x", metavar="NAME:LO:HI[:N]",
-                    help="x axis: amplitude, slope, load or a parameter (default: amplitude)")
-    va.add_argument("--y", metavar="NAME:LO:HI[:N]", help="y axis (default: TSV, or L)")
+                    help="x axis: amplitude, slope, load, load_share or a parameter (default: "
+                         "amplitude about the design step, or load_share with the orifice law)")
+    va.add_argument("--y", metavar="NAME:LO:HI[:N]",
+                    help="y axis (default: WSV of a second-order valve, TSV of a first-order "
+                         "one, L of an EMA, over its value /10 .. x10)")
+    va.add_argument("--t-end", type=_seconds, default=None, metavar="T",
+                    help="run length [s] (default: 8 of the equivalent's slowest time "
+                         "constants, at least 0.05 s)")
+    va.add_argument("--json", action="store_true",
+                    help="print the grid, the errors, the limits and the boundary as JSON")
     va.add_argument("--n", type=_count, default=40,
                     help="points per axis when NAME:LO:HI gives no N (default 40)")
     va.add_argument("--out", default="servotwin-validity", metavar="DIR",
                     help="folder for validity.png, validity.csv, boundary.txt")
     va.set_defaults(func=cmd_validity)
 
-    de = subs.add_parser("design", help="GAP, GAD, GAS for a wanted wn and zeta, checked")
+    de = subs.add_parser("design", help="GAP, GAD, GAS for a wanted bandwidth (and "
+                         "overshoot) or wn and zeta, checked on the full model")
     _add_params(de)
     de.add_argument("--wn", metavar="W", help="natural frequency [rad/s, or Hz with the unit]")
     de.add_argument("--zeta", metavar="Z", help="damping ratio")
@@ -67,6 +78,12 @@ def add_parsers(subs):
                     help="-3 dB bandwidth [rad/s, or Hz with the unit]")
     de.add_argument("--overshoot", metavar="OS",
                     help="step overshoot, a fraction or a percentage (5%%)")
+    de.add_argument("--phase-margin", metavar="DEG", type=float, default=None,
+                    help="least phase margin of the linearised full loop [deg]; when the "
+                         "design has less, the nearest bandwidth that has it is named")
+    de.add_argument("--fit", choices=["full", "equivalent"], default="full",
+                    help="meet --bandwidth on the full model linearised about rest (default) "
+                         "or on the equivalent alone")
     de.add_argument("--damping", choices=["GAS", "GAD"], default="GAS",
                     help="the gain that provides the damping (default GAS)")
     de.add_argument("--step", default="0.9mm", metavar="AMP",
@@ -87,20 +104,27 @@ def cmd_freqresp(args):
     amplitudes = [freqresp.amplitude(a) for a in args.amplitudes] if args.amplitudes else None
     fr = freqresp.analyse(p, amplitudes)
     if args.out:
-        fr.plot(args.out)
-    rows = fr.table()
+        fr.plot(args.out, _name(args))
     if args.json:
-        print(json_text(rows))
+        print(json_text(fr.to_dict()))
         return
-    for r in rows:
+    for r in fr.table():
+        flag = f"   reaches {', '.join(r['limits_reached'])}" if r["limits_reached"] else ""
         print(f"{r['curve']:<28} -3 dB {_hz(r['bandwidth_3db'])}   -90 deg "
-              f"{_hz(r['bandwidth_90'])}")
+              f"{_hz(r['bandwidth_90'])}{flag}")
+
+
+def _name(args):
+    """The actuator's name for titles: its parameter file's stem, or 'default'."""
+    import os
+
+    return os.path.splitext(os.path.basename(args.params))[0] if args.params else "default"
 
 
 def _hz(w):
-    if not math.isfinite(w):
-        return "   not reached"
-    return f"{w:9.4g} rad/s ({w / (2 * math.pi):.4g} Hz)"
+    if w is None or not math.isfinite(w):
+        return "not reached"
+    return f"{w:.4g} rad/s ({w / (2 * math.pi):.4g} Hz)"
 
 
 def cmd_validity(args):
@@ -111,8 +135,12 @@ def cmd_validity(args):
     p = load_params(args)
     x = validity.parse_axis(p, args.x, args.n) if args.x else None
     y = validity.parse_axis(p, args.y, args.n) if args.y else None
-    m = validity.validity_map(p, x, y, n=args.n)
-    print(validity.write(m, args.out), end="")
+    m = validity.validity_map(p, x, y, t_end=args.t_end, n=args.n)
+    text = validity.write(m, args.out, _name(args))
+    if args.json:
+        print(json_text(m.to_dict()))
+        return
+    print(text, end="")
     print(f"wrote validity.png, validity.csv and boundary.txt to {args.out}")
 
 
@@ -121,17 +149,30 @@ def cmd_design(args):
 
     d = design(load_params(args), _rad_s("--wn", args.wn), _fraction("--zeta", args.zeta),
                _rad_s("--bandwidth", args.bandwidth), _fraction("--overshoot", args.overshoot),
-               args.damping, args.step)
+               args.damping, args.step, args.phase_margin, args.fit)
     if args.json:
         print(json_text(d.to_dict()))
         return
     for name, value in d.gains.items():
-        print(f"{name} = {value:.6g} {d.params.spec(name).unit}")
+        print(f"{name} = {value:.6g} {d.params.spec(name).display}")
+    bw, mg = d.bandwidth, d.margins
+    target = f"target {_hz(bw['target'])}, " if bw["target"] else ""
     print(f"equivalent: wn = {d.equivalent.wn:.6g} rad/s, zeta = {d.equivalent.zeta:.4g}\n"
+          f"-3 dB bandwidth: {target}full model {_hz(bw['full'])}, equivalent "
+          f"{_hz(bw['equivalent'])}\n"
+          f"margins of the linearised full loop: gain {_db(mg['gain_margin_db'])} at "
+          f"{_hz(mg['phase_crossover'])}, phase {mg['phase_margin_deg']:.3g} deg at "
+          f"{_hz(mg['gain_crossover'])}\n"
           f"check on a {d.step * 1e3:g} mm step: overshoot {d.msd_metrics['overshoot']:.2%} "
           f"(MSD), {d.full_metrics['overshoot']:.2%} (full); max rel diff "
           f"{d.comparison.max_rel_diff:.2%}; limits reached: "
           f"{', '.join(d.limits_reached) or 'none'}\n"
           f"pass back with: {' '.join('--set ' + s for s in d.to_dict()['set'])}")
+    for text in d.unreachable:
+        print(f"cannot reach: {text}")
     for note in d.notes:
         print(f"note: {note}")
+
+
+def _db(value):
+    return "inf (no phase crossover)" if not math.isfinite(value) else f"{value:.3g} dB"

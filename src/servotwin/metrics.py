@@ -65,6 +65,92 @@ def of_result(result, kind=None, command=None):
     return out
 
 
+# How each metric is shown in a table: (factor from SI, unit), by the metric's SI unit.
+SHOWN_UNITS = {"m": (1e3, "mm"), "s": (1e3, "ms"), "m/s": (1e3, "mm/s"), "-": (100.0, "%"),
+               "A": (1e3, "mA"), "Pa": (1e-6, "MPa"), "V": (1.0, "V")}
+KEY_UNITS = {"final": "m", "steady_state_error": "m", "rise_time": "s", "settling_time_2": "s",
+             "settling_time_5": "s", "overshoot": "-", "ramp_lag": "m", "ramp_lag_time": "s",
+             "peak_rate": "m/s", "peak_rate_use": "-", "peak_XJ": "m", "peak_XS": "m",
+             "peak_Cor": "A", "peak_PJ": "Pa", "peak_U": "V", "peak_I": "A"}
+
+
+def unit_of(key):
+    """The SI unit of a metric key ('-' for a ratio)."""
+    return KEY_UNITS.get(key, "-" if key.endswith("_use") else "")
+
+
+def table(columns, params=None):
+    """Text lines of a table of metrics: one row per key, one column per run
+    ({name: of_result dict}), each in its display unit (mm, ms, mm/s, %; a motor current
+    in A). Keys that are NaN in every column are left out."""
+    names = list(columns)
+    keys = [k for k in next(iter(columns.values()))
+            if any(math.isfinite(columns[n].get(k, math.nan)) for n in names)]
+    head = f"{'metric':<20}" + "".join(f"{n:>14}" for n in names)
+    lines = [head]
+    for key in keys:
+        factor, unit = SHOWN_UNITS.get(unit_of(key), (1.0, unit_of(key)))
+        if key == "peak_I" and isinstance(params, _ema_type()):
+            factor, unit = 1.0, "A"
+        cells = "".join(_cell(columns[n].get(key, math.nan) * factor) for n in names)
+        lines.append(f"{key + ' [' + unit + ']':<20}{cells}")
+    return lines
+
+
+def _cell(value):
+    return f"{'-':>14}" if not math.isfinite(value) else f"{value:>14.5g}"
+
+
+def _ema_type():
+    from .params import EMA
+
+    return EMA
+
+
+def keys(p):
+    """The keys of_result gives for a run of parameter set `p`, in its order."""
+    from .models import msd
+    from .simulate import FULL_MODELS
+
+    module = FULL_MODELS.get(type(p))
+    channels = {name for name, _, _ in (module.CHANNELS if module else msd.CHANNELS)}
+    limited = [name for name, limit in LIMIT_OF.items()
+               if name in channels and hasattr(p, limit)]
+    return ["final", "steady_state_error", *STEP_KEYS, *RAMP_KEYS, "peak_rate",
+            "peak_rate_use", *(k for name in limited for k in (f"peak_{name}", f"{name}_use"))]
+
+
+SAMPLES = 4000  # samples per run kept for of_batch (the crossing times are interpolated)
+
+
+def of_batch(base, vary, command, load, t_end, dt, names, parallel=True):
+    """{name: (("run",), values)}: the of_result metrics `names` of each run of a batch
+    (servotwin.simulate_batch of `base` with `vary`), from its trajectory kept at about
+    SAMPLES samples; one of_result per run."""
+    from . import signals
+    from .batch import simulate_batch
+    from .results import Result
+    from .simulate import steps
+
+    every = max(1, math.ceil(steps(t_end, dt) / SAMPLES))
+    ds = simulate_batch(base, vary=vary, command=command, load=load, t_end=t_end, dt=dt,
+                        keep="trajectory", every=every, parallel=parallel)
+    cmd = signals.parse(command if command is not None else signals.Zero(), "command")
+    runs = ds.sizes["run"]
+    channels = [name for name in ds.data_vars if "time" in ds[name].dims]
+    units = {name: ds[name].attrs.get("units", "") for name in channels}
+    t = ds["time"].values
+    out = {name: np.empty(runs) for name in names}
+    for r in range(runs):  # one per run, not per step
+        p = base.replace(**{k: float(v[r]) for k, v in vary.items()})
+        result = Result(base.MODEL, p, t, {c: ds[c].values[r] for c in channels}, units)
+        values = of_result(result, command=cmd)
+        for name in names:
+            out[name][r] = values[name]
+    return {name: (("run",), values, {"units": unit_of(name) if unit_of(name) != "-" else "1"})
+            for name, values in out.items()}
+
+
 def step_metrics(t, x):
     """Rise time, settling times and overshoot of x(t) from x[0] to x[-1]."""
     change = x[-1] - x[0]
