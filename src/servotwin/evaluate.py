@@ -2,18 +2,25 @@
 monitor and the isolation on each; a table and a plot of detection delay, false alarms
 and isolation (which fault was named).
 
-Commands stay inside the equivalence's validity region of the default EHSA: steps of
-at most STEP_MAX between levels within +-LEVEL_MAX, each reached by a ramp over
-RAMP_TIME (a flight computer's rate-limited step; the monitor reads an instant step on
-a sample instant as a jump there, but one between samples, at a random time, would be
-seen up to half a sample early and raise false alarms), plus a sine of at most
-SINE_MAX at 1-8 Hz. The error stays below 0.7 mm, short of the current limit
-CorM/GAP = 1 mm, and the spool below XSM. With `loaded`, every run also carries a
-random external load within +-LOAD_MAX, given to the monitor: FR/Krel adds at most
-80 um of error and AJ*PJ stays a tenth of AJ*PSR.
+Everything is sized to the actuator (DESIGN §7.4, `sizing`): commands stay inside the
+equivalence's validity region, with L = the smaller of the linear step (the error at
+which the current or voltage limit is reached, equivalence.linear_step) and the stroke
+XJM: ramped steps of at most 0.6 L between levels within +-0.5 L, each ramp at most half
+the rate limit (a flight computer's rate-limited step: an instant step between samples
+would be seen up to half a sample early), held 1.6-6 loop time constants 1/crossover,
+plus a sine of at most 0.2 L at 0.04-0.32 of the crossover. Runs last 31 (nominal) and
+47 (faulty) loop time constants, faults start after 16. With `loaded`, every run also
+carries a random external load within +-LOAD_SHARE of the stall force, given to the
+monitor. Fault severities are relative to the actuator's own values
+(faults.sized_for). The monitor is calibrated on CALIBRATION_RUNS nominal runs
+(servotwin.calibrate) unless a calibration is given.
+
+`PAPER` is the sizing the harness had for the paper's servo (fixed 2 ms ramps), which
+random_command and random_load keep as their default.
 """
 
 import json
+import math
 import os
 import tempfile
 from dataclasses import dataclass
@@ -21,65 +28,116 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import faults
+from .equivalence import crossover, equivalent, linear_step, rate_limit
 from .errors import OutputFileError
 from .files import write_table, write_text
 from .identify import isolate
-from .monitor import Monitor
+from .records import Record
 from .signals import Ramp, Sine, Sum
 
-LEVEL_MAX = 5e-4  # [m]
-STEP_MAX = 6e-4  # [m]
-RAMP_TIME = 2e-3  # [s]
-SINE_MAX = 2e-4  # [m]
-LOAD_MAX = 4e3  # [N] a tenth of AJ*PSR; moves the default EHSA by FR/Krel = 80 um
-LOAD_SEED = 50_000  # the loads' random draws are seeded this far from the commands'
 DT = 1e-5  # [s] full-model step
 EVERY = 10  # full-model steps per recorded sample: the monitor runs at 10 kHz
 NOISE = 1e-6  # [m] rms transducer noise
 CALIBRATION_SEED = 10_000  # seeds of the calibration runs start here, away from trials
+CALIBRATION_RUNS = 10
+LOAD_SEED = 50_000  # the loads' random draws are seeded this far from the commands'
+LOAD_SHARE = 0.1  # of the stall force: the default EHSA's 4 kN moves it FR/Krel = 80 um
 
 
-def _ramped_steps(rng, t_end, level_max, step_max, gaps):
-    """Ramps over RAMP_TIME between random levels within +-level_max, no jump above
-    step_max, one every `gaps` (low, high) seconds from 5 ms on."""
-    parts, t, level = [], 0.005, 0.0
+@dataclass(frozen=True)
+class Sizing:
+    """Commands, loads and times of the harness for one actuator, SI."""
+
+    level: float  # levels within +-level
+    step: float  # no jump between levels above this
+    ramp_time: float  # each step is a ramp over this time
+    sine: float  # largest sine amplitude
+    f_low: float  # [Hz] sine frequencies
+    f_high: float
+    gap_low: float  # [s] time between steps
+    gap_high: float
+    t_nominal: float  # [s] nominal run
+    t_fault: float  # [s] faulty run
+    onset: float  # [s] fault onset
+    load: float  # [N] largest external load
+    lead: float  # [s] how far before an alarm isolation looks for the onset
+
+
+PAPER = Sizing(5e-4, 6e-4, 2e-3, 2e-4, 1.0, 8.0, 0.01, 0.04, 0.2, 0.3, 0.1, 4e3, 0.005)
+LOAD_MAX = PAPER.load  # [N] the paper servo's load bound
+
+
+def sizing(params):
+    """The harness sized to `params` (EHSA or EMA): see the module's docstring."""
+    wc = crossover(equivalent(params).msd)
+    span = min(linear_step(params), params.XJM)
+    stall = params.AJ * params.PSR if hasattr(params, "AJ") else \
+        params.GM * params.ISAT / params.TG
+    fc = wc / (2 * math.pi)
+    step = 0.6 * span
+    return Sizing(level=0.5 * span, step=step, ramp_time=step / (0.5 * rate_limit(params)),
+                  sine=0.2 * span, f_low=0.04 * fc, f_high=0.32 * fc, gap_low=1.56 / wc,
+                  gap_high=6.25 / wc, t_nominal=31.25 / wc, t_fault=47.0 / wc,
+                  onset=15.6 / wc, load=LOAD_SHARE * stall if math.isfinite(stall) else 0.0,
+                  lead=0.78 / wc)
+
+
+def _ramped_steps(rng, t_end, level_max, step_max, gaps, ramp_time, start):
+    """Ramps over ramp_time between random levels within +-level_max, no jump above
+    step_max, one every `gaps` (low, high) seconds from `start` on."""
+    parts, t, level = [], start, 0.0
     while t < t_end:
         new = rng.uniform(-level_max, level_max)
         while abs(new - level) > step_max:
             new = rng.uniform(-level_max, level_max)
-        slope = (new - level) / RAMP_TIME
-        parts += [Ramp(slope, t), Ramp(-slope, t + RAMP_TIME)]
+        slope = (new - level) / ramp_time
+        parts += [Ramp(slope, t), Ramp(-slope, t + ramp_time)]
         level = new
         t += rng.uniform(*gaps)
     return parts
 
 
-def random_command(rng, t_end):
-    """A random command of ramped steps every 10-40 ms and a sine (see above)."""
-    parts = _ramped_steps(rng, t_end, LEVEL_MAX, STEP_MAX, (0.01, 0.04))
-    parts.append(Sine(rng.uniform(0.0, SINE_MAX), rng.uniform(1.0, 8.0), 0.0))
+def random_command(rng, t_end, size=PAPER):
+    """A random command of ramped steps and a sine (see the module's docstring)."""
+    parts = _ramped_steps(rng, t_end, size.level, size.step, (size.gap_low, size.gap_high),
+                          size.ramp_time, size.gap_low / 2)
+    parts.append(Sine(rng.uniform(0.0, size.sine), rng.uniform(size.f_low, size.f_high), 0.0))
     return Sum(tuple(parts))
 
 
-def random_load(rng, t_end):
-    """A random external load FR [N]: ramped steps every 20-60 ms within +-LOAD_MAX."""
-    return Sum(tuple(_ramped_steps(rng, t_end, LOAD_MAX, 2 * LOAD_MAX, (0.02, 0.06))))
+def random_load(rng, t_end, size=PAPER):
+    """A random external load FR [N]: ramped steps within +-size.load, two to six
+    gaps apart."""
+    return Sum(tuple(_ramped_steps(rng, t_end, size.load, 2 * size.load,
+                                   (2 * size.gap_low, 1.5 * size.gap_high), size.ramp_time,
+                                   size.gap_low / 2)))
 
 
-def nominal_runs(params, count, t_end, seed, noise=NOISE, loaded=False):
-    """`count` nominal records, each its own random command (and load if `loaded`)."""
+def nominal_runs(params, count, t_end=None, seed=0, noise=NOISE, loaded=False, size=None):
+    """`count` nominal records, each its own random command (and load if `loaded`),
+    sized to `params` unless `size` is given."""
+    size = size or sizing(params)
+    t_end = t_end or size.t_nominal
     rng = np.random.default_rng(seed)
     rng_load = np.random.default_rng(seed + LOAD_SEED)
-    return [faults.run(params, None, random_command(rng, t_end),
-                       random_load(rng_load, t_end) if loaded else None, t_end=t_end, dt=DT,
-                       every=EVERY, noise=noise, seed=seed + i) for i in range(count)]
+    return [faults.run(params, None, random_command(rng, t_end, size),
+                       random_load(rng_load, t_end, size) if loaded else None, t_end=t_end,
+                       dt=DT, every=EVERY, noise=noise, seed=seed + i) for i in range(count)]
 
 
-def calibrated_monitor(params, false_alarm_rate=1e-4, runs=10, t_end=0.2, loaded=False):
-    """A monitor on `params` whose sigma is calibrated on `runs` nominal runs."""
-    mon = Monitor.for_model(params, DT * EVERY, false_alarm_rate=false_alarm_rate)
-    mon.calibrate(nominal_runs(params, runs, t_end, CALIBRATION_SEED, loaded=loaded))
-    return mon
+def calibration_for(params, false_alarm_rate=1e-4, runs=CALIBRATION_RUNS, t_end=None,
+                    loaded=False):
+    """A calibration (servotwin.calibrate) of `params` from `runs` nominal runs."""
+    from .calibrate import calibrate
+
+    return calibrate(nominal_runs(params, runs, t_end, CALIBRATION_SEED, loaded=loaded),
+                     params, false_alarm_rate)
+
+
+def calibrated_monitor(params, false_alarm_rate=1e-4, runs=CALIBRATION_RUNS, t_end=None,
+                       loaded=False):
+    """A monitor on `params` calibrated on `runs` nominal runs."""
+    return calibration_for(params, false_alarm_rate, runs, t_end, loaded).monitor(DT * EVERY)
 
 
 @dataclass
@@ -104,7 +162,8 @@ class Evaluation:
                 "|---|---|---|---|---|---|---|---|---|\n")
         lines = [f"| {r['fault']} | {r['acts_on']} | {r['severity']:g} {r['unit']} | "
                  f"{r['law']} | {r['detections']}/{r['trials']} | {_delay(r)} | "
-                 f"{r['detector']} | {r['named'] or '-'} | {r['isolations']}/{r['trials']} |"
+                 f"{r['detector']} | {r['named'] or '-'} | "
+                 f"{r['isolations']}/{r['isolation_trials']} |"
                  for r in self.rows]
         tail = (f"\nFalse alarms: {self.false_alarms} in {self.nominal_runs} nominal runs "
                 f"({self.nominal_seconds:g} s of running); residual sigma "
@@ -146,39 +205,52 @@ def detect(monitor, record, onset):
     return True, float(record.t[k] - onset), trial.alarm
 
 
-def evaluate(params, nominal=100, t_nominal=0.2, t_fault=0.3, onset=0.1, seed=0,
-             names=None, trials=1, with_isolation=True, loaded=False,
+def evaluate(params, nominal=100, seed=0, names=None, trials=1, with_isolation=True,
+             loaded=False, calibration=None, isolation_trials=None,
              progress=lambda items: items):
     """Run the whole evaluation on the full-model set `params`: `nominal` nominal runs
     for the false alarms, `trials` faulty runs (each its own random command and noise)
-    per fault. A row gives the detections, the median and worst delay, and the runs in
-    which isolation named the fault (alone or in its ambiguity group).
+    per fault, all sized to `params` (sizing, faults.sized_for). A row gives the
+    detections, the median and worst delay, and the runs in which isolation named the
+    fault (alone or in its ambiguity group), tried on the first `isolation_trials`
+    detected runs (default all). calibration: a servotwin.calibrate.Calibration to
+    monitor with (default: one from CALIBRATION_RUNS nominal runs).
     loaded: every run also has a random external load (random_load), known to the
     monitor; without one a leak shows only in transients (it needs a pressure to leak)."""
-    mon = calibrated_monitor(params, loaded=loaded)
-    records = nominal_runs(params, nominal, t_nominal, seed, loaded=loaded)
+    size = sizing(params)
+    cal = calibration or calibration_for(params, loaded=loaded)
+    mon = cal.monitor(DT * EVERY)
+    records = nominal_runs(params, nominal, size.t_nominal, seed, loaded=loaded, size=size)
     alarms = false_alarms(mon, records)
-    catalogue = faults.faults_for(params.MODEL)
-    rows = [_fault_row(params, mon, catalogue[name].at(onset=onset), t_fault, seed, trials,
-                       with_isolation, loaded) for name in progress(list(names or catalogue))]
-    return Evaluation(rows, nominal, alarms, nominal * t_nominal, mon.sigma, loaded)
+    catalogue = faults.sized_for(params)
+    # The misfit isolation may leave unexplained: the calibration records' model error.
+    spread = max(cal.records.get("rms_residual", [mon.sigma]))
+    context = (params, mon, size, seed, trials, with_isolation, loaded, spread,
+               trials if isolation_trials is None else isolation_trials)
+    rows = [_fault_row(catalogue[name].at(onset=size.onset), *context)
+            for name in progress(list(names or catalogue))]
+    return Evaluation(rows, nominal, alarms, nominal * size.t_nominal, mon.sigma, loaded)
 
 
-def _fault_row(params, mon, fault, t_fault, seed, trials, with_isolation, loaded):
-    delays, named, isolated, last = [], [], 0, []
+def _fault_row(fault, params, mon, size, seed, trials, with_isolation, loaded, spread,
+               isolation_trials):
+    delays, named, isolated, tried, last = [], [], 0, 0, []
     for i in range(trials):
-        command = random_command(np.random.default_rng(seed + 777 + i), t_fault)
-        load = random_load(np.random.default_rng(seed + LOAD_SEED + 777 + i), t_fault) \
-            if loaded else None
-        rec = faults.run(params, fault, command, load, t_end=t_fault, dt=DT, every=EVERY,
-                         noise=NOISE, seed=seed + 999 + i)
+        command = random_command(np.random.default_rng(seed + 777 + i), size.t_fault, size)
+        load = random_load(np.random.default_rng(seed + LOAD_SEED + 777 + i), size.t_fault,
+                           size) if loaded else None
+        rec = faults.run(params, fault, command, load, t_end=size.t_fault, dt=DT,
+                         every=EVERY, noise=NOISE, seed=seed + 999 + i)
         found, delay, detectors = detect(mon, rec, fault.onset)
         if not found:
             continue
         delays.append(delay * 1e3)
         last = detectors  # of the last run that detected the fault
-        if with_isolation:
-            name, _ = isolate(rec, params, fault.onset + delay, mon.sigma, DT)
+        if with_isolation and tried < isolation_trials:
+            tried += 1
+            alarm = fault.onset + delay
+            name, _ = isolate(_until(rec, alarm + 8 * size.lead), params, alarm, spread, DT,
+                              lead=size.lead, candidates=faults.sized_for(params))
             named.append(name or "-")
             isolated += name is not None and fault.name in name.split("|")
     return {"fault": fault.name, "acts_on": ",".join(fault.acts_on),
@@ -188,7 +260,14 @@ def _fault_row(params, mon, fault, t_fault, seed, trials, with_isolation, loaded
             "delay_max_ms": max(delays) if delays else None,
             "detector": ",".join(last),
             "named": " / ".join(sorted(set(named))) or None,
-            "isolations": isolated, "isolated": with_isolation and isolated == trials}
+            "isolation_trials": tried, "isolations": isolated,
+            "isolated": with_isolation and tried > 0 and isolated == tried}
+
+
+def _until(rec, t_end):
+    """The record up to t_end: what isolation needs after an alarm (a shorter model run)."""
+    n = max(3, int(np.searchsorted(rec.t, t_end, side="right")))
+    return Record(rec.t[:n], rec.ComC[:n], rec.XJ[:n], None if rec.FR is None else rec.FR[:n])
 
 
 def plot(evaluation, path):

@@ -203,6 +203,34 @@ def faults_for(model):
     return {name: f for (m, name), f in catalogue().items() if m == model}
 
 
+# Severities relative to the actuator's own values (DESIGN §7.4), each the catalogue's
+# default on the paper's servo: a leak taking half the valve's stiffness, friction of
+# 2.5 % of the stall force AJ*PSR (EHSA) or 1/60 of GM*ISAT/TG (EMA), sensor errors and
+# backlash in shares of the stroke XJM.
+RELATIVE = {
+    "leakage": lambda p: 0.5 * p.GQ / p.GP,
+    "friction": lambda p: 0.025 * p.AJ * p.PSR,
+    "ema_friction": lambda p: p.GM * p.ISAT / p.TG / 60.0,
+    "backlash": lambda p: 2e-3 * p.XJM,
+    "sensor_bias": lambda p: 1e-3 * p.XJM,
+    "sensor_drift": lambda p: 0.1 * p.XJM,
+    "sensor_noise": lambda p: 2e-4 * p.XJM,
+}
+
+
+def sized_for(params):
+    """The faults of `params`' model with severities relative to its own values
+    (RELATIVE); a fault whose reference is unbounded (XJM, PSR or ISAT inf) keeps the
+    catalogue's."""
+    out = {}
+    for name, fault in faults_for(params.MODEL).items():
+        rule = RELATIVE.get(name)
+        value = rule(params) if rule else fault.severity
+        out[name] = fault.at(severity=float(value)) if math.isfinite(value) and value > 0 \
+            else fault
+    return out
+
+
 def get(model, name):
     table = faults_for(model)
     if name not in table:

@@ -43,6 +43,7 @@ dict of floats (JSON-ready).
 import functools
 import math
 
+import numba
 import numpy as np
 import scipy.optimize
 import scipy.stats
@@ -55,16 +56,21 @@ from .models.msd import discretise, matrices
 # Detector flags, as bits of the integer update() returns.
 THRESHOLD, CUSUM_HIGH, CUSUM_LOW = 1, 2, 4
 FLAGS = {THRESHOLD: "threshold", CUSUM_HIGH: "cusum_high", CUSUM_LOW: "cusum_low"}
+INVALID = 8  # a sample refused (not finite): the stream's flag for a row it skipped
 
 # Layout of the monitor's one float array: constants, then the running state.
+# bound0 [m], bound_v, bound_j [s] and decay (per sample) are the calibrated bound of the
+# model error (servotwin.calibrate): 0 for a monitor on the bare equivalent.
 _CONST = ("a00", "a01", "a10", "a11", "px0", "px1", "qx0", "qx1", "pv0", "pv1", "qv0", "qv1",
-          "inv_sigma", "k", "h", "c", "eq_y", "eq_f", "crel_m", "jump")
-_STATE = ("x", "v", "y", "F", "gp", "gm", "started", "n", "alarm", "first", "dy")
+          "inv_sigma", "k", "h", "c", "eq_y", "eq_f", "crel_m", "jump",
+          "bound0", "bound_v", "bound_j", "decay", "inv_dt")
+_STATE = ("x", "v", "y", "F", "gp", "gm", "started", "n", "alarm", "first", "dy", "ev", "ej")
 FIELDS = _CONST + _STATE
 _I = {name: j for j, name in enumerate(FIELDS)}
-X, V, Y, F, GP, GM, STARTED, N, ALARM, FIRST, DY = (_I[n] for n in _STATE)
+X, V, Y, F, GP, GM, STARTED, N, ALARM, FIRST, DY, EV, EJ = (_I[n] for n in _STATE)
 EQ_Y, EQ_F, CREL_M, JUMP_STEP = _I["eq_y"], _I["eq_f"], _I["crel_m"], _I["jump"]
 INV_SIGMA, K_REF, H, C = _I["inv_sigma"], _I["k"], _I["h"], _I["c"]
+B0, BV, BJ, DECAY, INV_DT = (_I[n] for n in ("bound0", "bound_v", "bound_j", "decay", "inv_dt"))
 # A fast increment larger than JUMP times the previous one is a step: a sine or a ramp
 # changes its increment by far less from one sample to the next.
 JUMP = 4.0
@@ -86,8 +92,36 @@ def _predict(x, v, y0, y, f0, f, dprev, s):
 
 
 @njit(cache=True, inline="always")
+def _envelopes(ev, ej, d, dprev, decay, inv_dt):
+    """The command's activity after one increment d: the rate envelope ev [m/s] (the
+    largest |rate| lately, decaying) and the rate-change sum ej [m/s] (the recent
+    changes of rate, decaying), which bound the model error the equivalent leaves."""
+    ev = max(abs(d) * inv_dt, ev * decay)
+    ej = ej * decay + abs(d - dprev) * inv_dt
+    return ev, ej
+
+
+@njit(cache=True, inline="always")
+def _excess(r, ev, ej, s):
+    """The residual beyond the calibrated model-error bound, in sigmas."""
+    bound = s[B0] + s[BV] * ev + s[BJ] * ej
+    e = abs(r) - bound
+    if e <= 0.0:
+        return 0.0
+    return math.copysign(e, r) * s[INV_SIGMA]
+
+
+@njit(cache=True, inline="always")
+def _finite(y, z, f):
+    return math.isfinite(y) and math.isfinite(z) and math.isfinite(f)
+
+
+@njit(cache=True, inline="always")
 def _advance(s, y, z, f):
-    """One sample: advance the prediction to it, test the residual; (residual, flags)."""
+    """One sample: advance the prediction to it, test the residual; (residual, flags).
+    A sample not all finite is refused: (nan, INVALID), the state untouched."""
+    if not _finite(y, z, f):
+        return math.nan, INVALID
     if s[STARTED] == 0.0:
         # Start at the static equilibrium of the first command and load: the servo is
         # taken to be settled when monitoring begins (not at the noisy first reading).
@@ -95,11 +129,13 @@ def _advance(s, y, z, f):
         s[V] = 0.0
         s[STARTED] = 1.0
     else:
-        s[X], s[V], s[DY] = _predict(s[X], s[V], s[Y], y, s[F], f, s[DY], s)
+        dprev = s[DY]
+        s[X], s[V], s[DY] = _predict(s[X], s[V], s[Y], y, s[F], f, dprev, s)
+        s[EV], s[EJ] = _envelopes(s[EV], s[EJ], s[DY], dprev, s[DECAY], s[INV_DT])
     s[Y] = y
     s[F] = f
     r = z - s[X]
-    u = r * s[INV_SIGMA]
+    u = _excess(r, s[EV], s[EJ], s)
     gp = max(0.0, s[GP] + u - s[K_REF])
     gm = max(0.0, s[GM] - u - s[K_REF])
     s[GP] = gp
@@ -119,14 +155,57 @@ def _advance(s, y, z, f):
 
 
 @njit(cache=True)
+def _hold(s):
+    """One sample with no usable reading: the prediction advances on the inputs held
+    from the last good sample; nothing is tested."""
+    if s[STARTED] == 0.0:
+        return
+    dprev = s[DY]
+    s[X], s[V], s[DY] = _predict(s[X], s[V], s[Y], s[Y], s[F], s[F], dprev, s)
+    s[EV], s[EJ] = _envelopes(s[EV], s[EJ], s[DY], dprev, s[DECAY], s[INV_DT])
+    s[N] += 1.0
+
+
+@njit(cache=True)
 def _update(s, y, z, f):
     return _advance(s, y, z, f)
 
 
 @njit(cache=True)
+def _activity(y, decay, inv_dt, ev, ej):
+    """The envelopes the monitor keeps (_envelopes), at every sample of the command y."""
+    dprev = 0.0
+    for k in range(1, y.shape[0]):
+        d = y[k] - y[k - 1]
+        ev[k], ej[k] = _envelopes(ev[k - 1], ej[k - 1], d, dprev, decay, inv_dt)
+        dprev = d
+
+
+def activity(ComC, dt, decay_time):
+    """(rate envelope, rate-change sum) [m/s] of a command sampled every `dt`, decaying
+    with `decay_time` [s]: the two measures of command activity the calibrated bound of
+    the model error is linear in (servotwin.calibrate)."""
+    y = np.ascontiguousarray(ComC, dtype=np.float64)
+    ev, ej = np.zeros_like(y), np.zeros_like(y)
+    _activity(y, math.exp(-dt / decay_time), 1.0 / dt, ev, ej)
+    return ev, ej
+
+
+@njit(cache=True)
+def _first_bad(y, z, f):
+    """The index of the first sample not all finite, or -1."""
+    load = f.shape[0] > 0
+    for k in range(y.shape[0]):
+        if not _finite(y[k], z[k], f[k] if load else 0.0):
+            return k
+    return -1
+
+
+@njit(cache=True)
 def _replay(s, y, z, f, residual, flags):
     """_advance over arrays, the state held in locals (registers) through the loop.
-    An empty `f` is no load: not read at all, which saves a third of the memory traffic."""
+    An empty `f` is no load: not read at all, which saves a third of the memory traffic.
+    The samples are all finite (replay checks them first)."""
     n = y.shape[0]
     load = f.shape[0] > 0
     start = 0
@@ -135,17 +214,20 @@ def _replay(s, y, z, f, residual, flags):
         start = 1
     inv, kk, h, c = s[INV_SIGMA], s[K_REF], s[H], s[C]
     x, v, y0, f0, gp, gm, dy = s[X], s[V], s[Y], s[F], s[GP], s[GM], s[DY]
+    ev, ej, decay, inv_dt = s[EV], s[EJ], s[DECAY], s[INV_DT]
     alarm = int(s[ALARM])
     first = s[FIRST]
     count = s[N]
     for k in range(start, n):
         yk = y[k]
         fk = -f[k] if load else 0.0
-        x, v, dy = _predict(x, v, y0, yk, f0, fk, dy, s)
+        dprev = dy
+        x, v, dy = _predict(x, v, y0, yk, f0, fk, dprev, s)
+        ev, ej = _envelopes(ev, ej, dy, dprev, decay, inv_dt)
         y0 = yk
         f0 = fk
         r = z[k] - x
-        u = r * inv
+        u = _excess(r, ev, ej, s)
         gp = max(0.0, gp + u - kk)
         gm = max(0.0, gm - u - kk)
         fl = int(abs(u) > c) | (int(gp > h) << 1) | (int(gm > h) << 2)
@@ -155,6 +237,7 @@ def _replay(s, y, z, f, residual, flags):
             first = count + (k - start)
         alarm |= fl
     s[X], s[V], s[Y], s[F], s[GP], s[GM], s[DY] = x, v, y0, f0, gp, gm, dy
+    s[EV], s[EJ] = ev, ej
     s[ALARM] = float(alarm)
     s[FIRST] = first
     s[N] = count + (n - start)
@@ -163,17 +246,31 @@ def _replay(s, y, z, f, residual, flags):
 @functools.lru_cache(maxsize=64)
 def cusum_threshold(k, arl):
     """The CUSUM threshold h whose in-control average run length is `arl` samples for
-    N(0,1) increments and reference value k (Siegmund's approximation)."""
-    def arl_of(h):
-        b = h + 1.166
-        return (math.exp(2 * k * b) - 2 * k * b - 1) / (2 * k * k)
+    N(0,1) increments and reference value k (Siegmund's approximation, in logarithms so
+    that a run length of 1e300 samples does not overflow)."""
+    def log_arl(h):
+        x = 2 * k * (h + 1.166)
+        if x < 1.0:
+            return math.log((math.expm1(x) - x) / (2 * k * k))
+        return x + math.log1p(-(x + 1) * math.exp(-x)) - math.log(2 * k * k)
 
-    if arl <= arl_of(0.0):
+    if not (math.isfinite(arl) and arl > 0):
+        raise ParameterError(f"monitor false_alarm_rate gives {arl:.3g} samples between "
+                             "alarms; use a rate and a time step whose product is a "
+                             "normal positive number")
+    if math.log(arl) <= log_arl(0.0):
         raise ParameterError(f"monitor false_alarm_rate gives {arl:.3g} samples between "
                              f"alarms, fewer than the CUSUM gives at h = 0 "
-                             f"({arl_of(0.0):.3g}): lower the rate or sample faster")
-    return scipy.optimize.brentq(lambda h: math.log(arl_of(h)) - math.log(arl), 0.0,
-                                 200.0 / k)
+                             f"({math.exp(log_arl(0.0)):.3g}): lower the rate or sample "
+                             "faster")
+    # log_arl grows as 2k*h for large h: the bracket's top lies past log(arl)/(2k).
+    top = (math.log(arl) + math.log(2 * k * k) + 2.0) / (2 * k) + 1.0
+    return scipy.optimize.brentq(lambda h: log_arl(h) - math.log(arl), 0.0, top)
+
+
+# The smallest alarm probability per sample a threshold is computed for: below it the
+# Gaussian tail and the CUSUM run length leave the range of a float.
+MIN_PER_SAMPLE = 1e-290
 
 
 def apparent(params):
@@ -191,6 +288,15 @@ def apparent(params):
     else:
         return eq.msd
     return eq.msd.replace(M=eq.msd.M + c0 * tau)
+
+
+def _positive(name, value):
+    """A positive finite number (numpy scalars too, bools not) as a float."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.number)) \
+            or not (math.isfinite(value) and value > 0):
+        raise ParameterError(f"monitor {name} = {value!r} is not allowed; use a positive "
+                             "finite number")
+    return float(value)
 
 
 @functools.lru_cache(maxsize=64)
@@ -214,11 +320,8 @@ class Monitor:
         [1/s] the alarms per second allowed in nominal running, `k` the CUSUM reference
         value in sigmas (half the offset it detects fastest). `msd` (an MSD) replaces
         the equivalent, e.g. by an identified one."""
-        for name, value in (("dt", dt), ("sigma", sigma), ("false_alarm_rate",
-                                                           false_alarm_rate), ("k", k)):
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-                raise ParameterError(f"monitor {name} = {value!r} is not allowed; use a "
-                                     "positive finite number")
+        dt, sigma, false_alarm_rate, k = (_positive(name, value) for name, value in (
+            ("dt", dt), ("sigma", sigma), ("false_alarm_rate", false_alarm_rate), ("k", k)))
         model = msd if msd is not None else apparent(params)
         s = np.zeros(len(FIELDS))
         ad, b0, b1 = discretise(*matrices(model), dt)
@@ -233,14 +336,44 @@ class Monitor:
         s[EQ_Y], s[EQ_F] = model.Krel / stiffness, 1.0 / stiffness
         s[CREL_M] = model.Crel / model.M
         s[JUMP_STEP] = JUMP_RATE * rate_limit(params) * dt  # inf for the MSD: no jumps
+        s[INV_DT] = 1.0 / dt
+        if not np.all(np.isfinite(s[:12])):
+            raise ParameterError(f"monitor dt = {dt!r} s: the equivalent's discrete model "
+                                 "is not finite at this step; use a time step the "
+                                 "transducer can sample at")
         mon = cls(s, model, dt)
         mon.tune(sigma, false_alarm_rate, k)
         return mon
+
+    @classmethod
+    def from_calibration(cls, calibration, dt=None):
+        """The monitor a calibration describes (a servotwin.calibrate.Calibration or
+        the path of its TOML file), sampled every `dt` [s] (default: the records')."""
+        from .calibrate import Calibration
+
+        if not isinstance(calibration, Calibration):
+            calibration = Calibration.read(calibration)
+        return calibration.monitor(dt)
+
+    def set_bound(self, bound0, bound_v, bound_j, decay_time, rate_limit=math.inf):
+        """Forgive the residual up to bound0 + bound_v*ev + bound_j*ej [m], ev and ej the
+        command's activity (see activity(); decay_time [s]): the model error measured on
+        nominal records (servotwin.calibrate). rate_limit [m/s] tells command steps from
+        ramps where the model is an MSD (inf: every increment a ramp)."""
+        s = self._s
+        s[B0], s[BV], s[BJ] = bound0, bound_v, bound_j
+        s[DECAY] = math.exp(-self.dt / decay_time)
+        s[JUMP_STEP] = JUMP_RATE * rate_limit * self.dt
 
     def tune(self, sigma, false_alarm_rate, k=1.0):
         """Set the detector for residual rms `sigma` [m] and `false_alarm_rate` [1/s]:
         a third of the rate to each of the threshold and the two CUSUM sides."""
         per_sample = false_alarm_rate * self.dt / 3.0
+        if not MIN_PER_SAMPLE <= per_sample < 1.0:
+            raise ParameterError(f"monitor false_alarm_rate = {false_alarm_rate:g} /s at "
+                                 f"dt = {self.dt:g} s gives an alarm probability of "
+                                 f"{per_sample:.3g} per sample; allowed: {MIN_PER_SAMPLE:g} "
+                                 "to 1 (raise the rate or the time step)")
         s = self._s
         s[INV_SIGMA] = 1.0 / sigma
         s[K_REF] = k
@@ -270,8 +403,24 @@ class Monitor:
 
     def update(self, ComC, XJ, FR=0.0):
         """One sample: (residual [m], flags) with flags a bitmask of THRESHOLD,
-        CUSUM_HIGH, CUSUM_LOW (0: no alarm on this sample)."""
-        return _update(self._s, ComC, XJ, -FR)
+        CUSUM_HIGH, CUSUM_LOW (0: no alarm on this sample). A sample that is not three
+        finite numbers is refused (ParameterError) and the monitor left as it was: call
+        hold() to let the prediction pass the sample's time."""
+        try:
+            r, flags = _update(self._s, ComC, XJ, -FR)
+        except (numba.core.errors.TypingError, TypeError):
+            raise ParameterError(f"monitor update: ComC = {ComC!r}, XJ = {XJ!r}, FR = "
+                                 f"{FR!r}: each must be a number (m, m, N)") from None
+        if flags == INVALID:
+            raise ParameterError(f"monitor update: ComC = {ComC!r}, XJ = {XJ!r}, FR = "
+                                 f"{FR!r}: a sample must be finite numbers; refused, the "
+                                 "monitor's state unchanged")
+        return r, flags
+
+    def hold(self):
+        """Let one sample's time pass without a reading (a refused or lost sample): the
+        prediction advances on the last good command and load; nothing is tested."""
+        _hold(self._s)
 
     def replay(self, ComC, XJ, FR=None, out=None):
         """Whole arrays at once (continuing from the current state):
@@ -290,6 +439,11 @@ class Monitor:
                 and residual.shape == flags.shape == y.shape):
             raise ParameterError(f"replay: out must be a float64 and a uint8 array of "
                                  f"shape {y.shape}")
+        bad = _first_bad(y, z, f)
+        if bad >= 0:
+            raise ParameterError(f"replay: sample {bad} (ComC = {y[bad]!r}, XJ = {z[bad]!r}"
+                                 f"{'' if FR is None else f', FR = {f[bad]!r}'}) is not "
+                                 "finite; refused, the monitor's state unchanged")
         _replay(self._s, y, z, f, residual, flags)
         return residual, flags
 
