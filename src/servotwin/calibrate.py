@@ -8,9 +8,17 @@ says are nominal:
 
 1. the equivalent's coefficients as `identify` finds them (fit_msd on each record; the
    median over the records), which is what the monitor predicts with;
-2. the transducer noise sigma: the rms of the residual's sample-to-sample difference
+2. the model error itself: the equivalent and the actuator are both (nearly) linear in
+   the validity region, so what the equivalent misses is a linear filter of the
+   command. It is fitted, by least squares on the records' residuals, as a weighted sum
+   of LAGUERRE Laguerre functions of the command rate at each of two poles, the loop's
+   crossover and POLE_RATIO times it (monitor.model_error_features): an orthonormal
+   basis of such filters, whose weights say nothing physical but whose sum, subtracted
+   from the residual, leaves little more than the transducer noise on held-out records
+   (aileron EHSA: rms 5.6 -> 1.0 um, peak 24 -> 4 um; see docs/monitoring.md);
+3. the transducer noise sigma: the rms of the residual's sample-to-sample difference
    over sqrt(2) (robust, MAD-based), which the slow model error does not reach;
-3. a bound on the model error, linear in two measures of command activity
+4. a bound on what the filter leaves, linear in two measures of command activity
    (monitor.activity: the rate envelope ev and the rate-change sum ej, both decaying
    with a time of a few loop time constants 1/crossover):
 
@@ -19,7 +27,7 @@ says are nominal:
    fitted as the least bound (in the mean) that holds at every sample of the records,
    the residual first smoothed over SMOOTH_TIME to take the noise out (a linear
    programme), then multiplied by `margin` for commands the records did not hold;
-4. the threshold and CUSUM levels for the stated false-alarm rate (Monitor.tune), which
+5. the threshold and CUSUM levels for the stated false-alarm rate (Monitor.tune), which
    then act on the residual beyond the bound, in units of sigma.
 
 Records are refused, with the reason, when they cannot calibrate: too short, no
@@ -40,10 +48,11 @@ from .equivalence import crossover, equivalent, linear_step, rate_limit
 from .errors import InputFileError, ParameterError
 from .files import write_text
 from .identify import COEFFICIENTS, fit_msd
-from .monitor import Monitor, activity
+from .monitor import LAGUERRE, Monitor, activity, model_error_features
 from .params import EHSA, EMA, MSD
 
 MARGIN = 1.5  # the bound is widened by this for commands the records did not hold
+POLE_RATIO = 6.0  # the model-error filter's second pole, in crossovers (the first: 1)
 DECAY_TIMES = (1.0, 2.0, 4.0)  # decay times of the activity tried, in 1/crossover
 SMOOTH_TIME = 0.02  # of 1/crossover: the window that takes the noise off the residual
 MIN_LOOP_TIMES = 20.0  # records shorter in all than this many 1/crossover are too short
@@ -70,6 +79,8 @@ class Calibration:
     false_alarm_rate: float
     k: float
     rate_limit: float
+    poles: tuple = (0.0, 0.0)
+    weights: tuple = (0.0,) * (2 * LAGUERRE)
     records: dict = field(default_factory=dict)
 
     def prior(self):
@@ -84,6 +95,8 @@ class Calibration:
                                 false_alarm_rate=self.false_alarm_rate, k=self.k)
         mon.set_bound(self.bound0 * self.margin, self.bound_v * self.margin,
                       self.bound_j * self.margin, self.decay_time, self.rate_limit)
+        if any(self.poles):
+            mon.set_model_error(self.poles, self.weights)
         return mon
 
     def to_toml(self):
@@ -94,7 +107,11 @@ class Calibration:
         for name in COEFFICIENTS:
             note = "  apparent mass: the mass plus lagged damping x lag" if name == "M" else ""
             lines.append(f"{name} = {self.msd[name]!r}  # {UNITS[name]}{note}")
-        lines += ["", "[residual]",
+        lines += ["", "[model_error]  # what the equivalent misses: sum of weights x the "
+                  "Laguerre functions of the command rate at the poles",
+                  f"poles = {_toml_value(list(self.poles))}  # 1/s",
+                  f"weights = {_toml_value(list(self.weights))}  # m per m/s",
+                  "", "[residual]",
                   f"sigma = {self.sigma!r}  # m, transducer noise rms",
                   f"bound0 = {self.bound0!r}  # m, model error at rest",
                   f"bound_v = {self.bound_v!r}  # s, model error per m/s of rate envelope",
@@ -128,6 +145,7 @@ class Calibration:
                                  f"{exc}") from None
         try:
             eq, res, det = data["equivalent"], data["residual"], data["detector"]
+            err = data["model_error"]
             values = dict(
                 model=str(data["model"]), dt=_number(data, "dt", name, positive=True),
                 msd={c: _number(eq, c, name, positive=c == "M") for c in COEFFICIENTS},
@@ -139,6 +157,8 @@ class Calibration:
                 false_alarm_rate=_number(det, "false_alarm_rate", name, positive=True),
                 k=_number(det, "k", name, positive=True),
                 rate_limit=_number(det, "rate_limit", name, positive=True, inf=True),
+                poles=_numbers(err, "poles", 2, name), weights=_numbers(
+                    err, "weights", 2 * LAGUERRE, name, signed=True),
                 records=dict(data.get("records", {})))
         except (KeyError, TypeError) as exc:
             raise InputFileError(f"calibration {name!r} lacks {exc}; write it with "
@@ -156,11 +176,19 @@ def _toml_value(value):
     return repr(float(value)) if isinstance(value, float) else repr(value)
 
 
-def _number(table, key, name, positive=False, inf=False):
+def _numbers(table, key, count, name, signed=False):
+    values = table[key]
+    if not (isinstance(values, list) and len(values) == count):
+        raise InputFileError(f"calibration {name!r}: {key} must be a list of {count} "
+                             "numbers")
+    return tuple(_number({key: v}, key, name, signed=signed) for v in values)
+
+
+def _number(table, key, name, positive=False, inf=False, signed=False):
     value = table[key]
     ok = isinstance(value, (int, float)) and not isinstance(value, bool) and (
         math.isfinite(value) or (inf and value == math.inf)) and (
-        value > 0 if positive else value >= 0)
+        signed or (value > 0 if positive else value >= 0))
     if not ok:
         raise InputFileError(f"calibration {name!r}: {key} = {value!r} is not allowed; "
                              f"use a {'positive' if positive else 'non-negative'} number")
@@ -190,6 +218,11 @@ def calibrate(records, params=None, false_alarm_rate=1e-4, margin=MARGIN, k=1.0,
     rate = rate_limit(params) if params is not None else math.inf
     bare = Monitor.for_model(prior, dt, msd=model)
     residuals = [bare.fresh().replay(rec.ComC, rec.XJ, rec.FR)[0] for rec in records]
+    poles = (crossover(model), POLE_RATIO * crossover(model))
+    weights = _fit_model_error(records, residuals, dt, poles)
+    filtered = Monitor.for_model(prior, dt, msd=model)
+    filtered.set_model_error(poles, weights)
+    residuals = [filtered.fresh().replay(rec.ComC, rec.XJ, rec.FR)[0] for rec in records]
     sigma = _noise(residuals)
     _check_excitation(records, names, sigma, params, crossover(model), dt)
     best = _fit_bound(records, residuals, dt, crossover(model), sigma)
@@ -197,7 +230,7 @@ def calibrate(records, params=None, false_alarm_rate=1e-4, margin=MARGIN, k=1.0,
         model=getattr(params, "MODEL", "msd"), dt=dt, msd=msd, sigma=sigma,
         bound0=best[0], bound_v=best[1], bound_j=best[2], decay_time=best[3],
         margin=float(margin), false_alarm_rate=float(false_alarm_rate), k=float(k),
-        rate_limit=rate,
+        rate_limit=rate, poles=poles, weights=weights,
         records={"names": [str(n) for n in names],
                  "samples": [len(r.t) for r in records],
                  "crossover": [crossover(f.msd) for f in fits],
@@ -276,6 +309,17 @@ def _check_consistency(fits, model, names, params):
                                  f"is {off:+.0%} off the parameter file's {formula:.4g} "
                                  "rad/s: a fault already present (a leak, a gain loss) or "
                                  "another actuator's parameters")
+
+
+def _fit_model_error(records, residuals, dt, poles):
+    """The weights of the Laguerre functions that best give the residuals (least
+    squares over all records)."""
+    feats = np.vstack([model_error_features(rec.ComC, dt, poles) for rec in records])
+    target = np.concatenate(residuals)
+    scale = np.sqrt(np.mean(feats**2, axis=0))
+    scale[scale == 0] = 1.0
+    w, *_ = np.linalg.lstsq(feats / scale, target, rcond=None)
+    return tuple(float(v) for v in w / scale)
 
 
 def _noise(residuals):

@@ -114,19 +114,20 @@ def add_parsers(subs):
 
 
 def _monitor(args, dt):
-    from .evaluate import calibrated_monitor
+    """The monitor of a record sampled every `dt`: from --calibration; else calibrated on
+    nominal runs of the full model (evaluate.calibration_for); --sigma or the MSD: the
+    bare equivalent with that residual rms."""
+    from .evaluate import calibration_for
     from .monitor import Monitor
 
     if args.calibration:
         return Monitor.from_calibration(args.calibration, dt)
     params = load_params(args)
+    # The detector's settings are checked at once, before any calibration run.
+    bare = Monitor.for_model(params, dt, args.sigma or 1.5e-6, args.false_alarm_rate)
     if args.sigma is None and args.model != "msd":
-        mon = calibrated_monitor(params, args.false_alarm_rate)
-        if abs(mon.dt - dt) > 1e-9 * dt:
-            sigma = mon.sigma
-            mon = Monitor.for_model(params, dt, sigma, args.false_alarm_rate)
-        return mon
-    return Monitor.for_model(params, dt, args.sigma or 1.5e-6, args.false_alarm_rate)
+        return calibration_for(params, args.false_alarm_rate).monitor(dt)
+    return bare
 
 
 def cmd_monitor(args):
@@ -213,6 +214,8 @@ def _stream(args):
             sample = _stream_sample(cells, names, scales, col, name, number, state)
         except ServotwinError as exc:
             if args.strict:
+                for ts, r, flags in state.finish():
+                    print(f"{ts:.10g},{r:.6g},{flags}", flush=True)
                 raise
             print(f"servotwin: warning: {exc}; row skipped", file=sys.stderr, flush=True)
             t = _row_time(cells, col)
@@ -324,11 +327,14 @@ class _StreamState:
 
 def cmd_identify(args):
     from . import records
-    from .identify import COEFFICIENTS, fit_msd
+    from .identify import COEFFICIENTS, explain, fit_msd
 
     rec = records.read(args.record)
-    fit = fit_msd(rec, prior=load_params(args))
+    prior = load_params(args)
+    fit = fit_msd(rec, prior=prior)
     out = fit.to_dict()
+    notes, warnings = explain(fit, rec, prior)
+    out.update(notes=notes, warnings=warnings)
     if args.json:
         print(json_text(out))
         return
@@ -339,6 +345,10 @@ def cmd_identify(args):
         print(f"{name:4} = {out[name]:.6g} {units[name]}  [{lo:.6g}, {hi:.6g}]{held}")
     print(f"rms residual {fit.rms:.4g} m over {fit.n} samples; "
           f"{int(100 * out['confidence'])} % intervals")
+    for note in notes:
+        print(f"note: {note}")
+    for warning in warnings:
+        print(f"warning: {warning}")
 
 
 def cmd_faults_evaluate(args):

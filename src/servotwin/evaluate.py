@@ -7,7 +7,8 @@ equivalence's validity region, with L = the smaller of the linear step (the erro
 which the current or voltage limit is reached, equivalence.linear_step) and the stroke
 XJM: ramped steps of at most 0.6 L between levels within +-0.5 L, each ramp at most half
 the rate limit (a flight computer's rate-limited step: an instant step between samples
-would be seen up to half a sample early), held 1.6-6 loop time constants 1/crossover,
+would be seen up to half a sample early), one every 0.8-3 loop time constants
+1/crossover (a surface under flight control is seldom at rest for long),
 plus a sine of at most 0.2 L at 0.04-0.32 of the crossover. Runs last 31 (nominal) and
 47 (faulty) loop time constants, faults start after 16. With `loaded`, every run also
 carries a random external load within +-LOAD_SHARE of the stall force, given to the
@@ -76,8 +77,8 @@ def sizing(params):
     fc = wc / (2 * math.pi)
     step = 0.6 * span
     return Sizing(level=0.5 * span, step=step, ramp_time=step / (0.5 * rate_limit(params)),
-                  sine=0.2 * span, f_low=0.04 * fc, f_high=0.32 * fc, gap_low=1.56 / wc,
-                  gap_high=6.25 / wc, t_nominal=31.25 / wc, t_fault=47.0 / wc,
+                  sine=0.2 * span, f_low=0.04 * fc, f_high=0.32 * fc, gap_low=0.78 / wc,
+                  gap_high=3.125 / wc, t_nominal=31.25 / wc, t_fault=47.0 / wc,
                   onset=15.6 / wc, load=LOAD_SHARE * stall if math.isfinite(stall) else 0.0,
                   lead=0.78 / wc)
 

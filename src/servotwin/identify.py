@@ -120,6 +120,52 @@ def fit_msd(record, prior=None, fit=None, fixed=None):
     return _fit_result(sol, fit, scales, fixed, len(y))
 
 
+def explain(fit, record, prior=None):
+    """What a fit_msd result means, as sentences: the apparent mass and the lag it
+    implies, and a warning for each coefficient the record cannot tell (an interval
+    that spans zero; the load path when no load is known)."""
+    from .monitor import apparent, lagged_damping
+
+    notes, warnings = [], []
+    m = {**fit.values, **fit.fixed}["M"]
+    physical = _physical_mass(prior)
+    c0 = lagged_damping(prior) if prior is not None else None
+    meaning = ("M is an apparent mass: the moving mass plus the damping that bypasses "
+               "the valve or coil lag times that lag (M + C0*tau), which is the inertia "
+               "a lagged servo shows")
+    if "M" in fit.fixed:
+        meaning += f"; held at {m:.4g} kg (the prior's apparent mass) as no load is known"
+    if physical is not None and c0:
+        tau = (m - physical) / c0
+        meaning += (f"; against the moving mass {physical:.4g} kg it implies a lag of "
+                    f"{tau * 1e3:.3g} ms (C0 = {c0:.4g} N*s/m)")
+        if prior is not None and "M" not in fit.fixed:
+            expected = apparent(prior).M
+            meaning += f" (the parameter file's lag gives {expected:.4g} kg)"
+    notes.append(meaning)
+    if not _load_known(record):
+        warnings.append("no load column (or an all-zero one): the load path is not "
+                        "observable, so Kass is seen only through the static gain "
+                        "Krel/(Kass + Krel) and M is not identified; give FR to fit them")
+    for name in fit.values:
+        lo, hi = fit.interval(name)
+        if lo < 0.0 < hi:
+            warnings.append(f"{name}'s interval [{lo:.4g}, {hi:.4g}] spans zero: the "
+                            f"record cannot tell {name} from 0")
+    return notes, warnings
+
+
+def _physical_mass(prior):
+    """The moving mass a parameter set gives (reflected inertia included), or None."""
+    from .params import EHSA, EMA
+
+    if isinstance(prior, EHSA):
+        return prior.MJ
+    if isinstance(prior, EMA):
+        return prior.MJ + prior.JM / prior.TG**2
+    return None
+
+
 def _scale(p, name):
     value = getattr(p, name)
     if value > 0:

@@ -59,15 +59,22 @@ FLAGS = {THRESHOLD: "threshold", CUSUM_HIGH: "cusum_high", CUSUM_LOW: "cusum_low
 INVALID = 8  # a sample refused (not finite): the stream's flag for a row it skipped
 
 # Layout of the monitor's one float array: constants, then the running state.
-# bound0 [m], bound_v, bound_j [s] and decay (per sample) are the calibrated bound of the
-# model error (servotwin.calibrate): 0 for a monitor on the bare equivalent.
+# The calibrated model-error filter (servotwin.calibrate): LAGUERRE functions of the
+# command rate at each of two poles, pole_a0 and pole_a1 (per sample: a = exp(-p dt)),
+# weighted by w0..; bound0 [m], bound_v, bound_j [s] and decay (per sample) bound what
+# the filter leaves. All 0 for a monitor on the bare equivalent.
+LAGUERRE = 6
+_W = tuple(f"w{j}" for j in range(2 * LAGUERRE))
+_L = tuple(f"l{j}" for j in range(2 * LAGUERRE))
 _CONST = ("a00", "a01", "a10", "a11", "px0", "px1", "qx0", "qx1", "pv0", "pv1", "qv0", "qv1",
           "inv_sigma", "k", "h", "c", "eq_y", "eq_f", "crel_m", "jump",
-          "bound0", "bound_v", "bound_j", "decay", "inv_dt")
-_STATE = ("x", "v", "y", "F", "gp", "gm", "started", "n", "alarm", "first", "dy", "ev", "ej")
+          "bound0", "bound_v", "bound_j", "decay", "inv_dt", "pole_a0", "pole_a1") + _W
+_STATE = ("x", "v", "y", "F", "gp", "gm", "started", "n", "alarm", "first", "dy", "ev",
+          "ej") + _L
 FIELDS = _CONST + _STATE
 _I = {name: j for j, name in enumerate(FIELDS)}
-X, V, Y, F, GP, GM, STARTED, N, ALARM, FIRST, DY, EV, EJ = (_I[n] for n in _STATE)
+X, V, Y, F, GP, GM, STARTED, N, ALARM, FIRST, DY, EV, EJ = (_I[n] for n in _STATE[:13])
+W0, L0, POLE0 = _I["w0"], _I["l0"], _I["pole_a0"]
 EQ_Y, EQ_F, CREL_M, JUMP_STEP = _I["eq_y"], _I["eq_f"], _I["crel_m"], _I["jump"]
 INV_SIGMA, K_REF, H, C = _I["inv_sigma"], _I["k"], _I["h"], _I["c"]
 B0, BV, BJ, DECAY, INV_DT = (_I[n] for n in ("bound0", "bound_v", "bound_j", "decay", "inv_dt"))
@@ -102,6 +109,30 @@ def _envelopes(ev, ej, d, dprev, decay, inv_dt):
 
 
 @njit(cache=True, inline="always")
+def _laguerre(phi, u, s):
+    """Advance the Laguerre functions `phi` (in place) by one sample of the command rate
+    u [m/s]; return the model error they predict, sum of w_j phi_j [m]. Stage 1 is
+    sqrt(1 - a^2)/(1 - a/z), each next one the all-pass (1/z - a)/(1 - a/z) of the last."""
+    corr = 0.0
+    for pole in range(2):
+        a = s[POLE0 + pole]
+        if a == 0.0:
+            continue
+        base = pole * LAGUERRE
+        old = phi[base]
+        new = a * old + math.sqrt(1.0 - a * a) * u
+        phi[base] = new
+        corr += s[W0 + base] * new
+        for j in range(1, LAGUERRE):
+            prev_old, prev_new = old, new
+            old = phi[base + j]
+            new = a * old + prev_old - a * prev_new
+            phi[base + j] = new
+            corr += s[W0 + base + j] * new
+    return corr
+
+
+@njit(cache=True, inline="always")
 def _excess(r, ev, ej, s):
     """The residual beyond the calibrated model-error bound, in sigmas."""
     bound = s[B0] + s[BV] * ev + s[BJ] * ej
@@ -122,6 +153,7 @@ def _advance(s, y, z, f):
     A sample not all finite is refused: (nan, INVALID), the state untouched."""
     if not _finite(y, z, f):
         return math.nan, INVALID
+    corr = 0.0
     if s[STARTED] == 0.0:
         # Start at the static equilibrium of the first command and load: the servo is
         # taken to be settled when monitoring begins (not at the noisy first reading).
@@ -132,9 +164,10 @@ def _advance(s, y, z, f):
         dprev = s[DY]
         s[X], s[V], s[DY] = _predict(s[X], s[V], s[Y], y, s[F], f, dprev, s)
         s[EV], s[EJ] = _envelopes(s[EV], s[EJ], s[DY], dprev, s[DECAY], s[INV_DT])
+        corr = _laguerre(s[L0:L0 + 2 * LAGUERRE], s[DY] * s[INV_DT], s)
     s[Y] = y
     s[F] = f
-    r = z - s[X]
+    r = z - s[X] - corr
     u = _excess(r, s[EV], s[EJ], s)
     gp = max(0.0, s[GP] + u - s[K_REF])
     gm = max(0.0, s[GM] - u - s[K_REF])
@@ -163,6 +196,7 @@ def _hold(s):
     dprev = s[DY]
     s[X], s[V], s[DY] = _predict(s[X], s[V], s[Y], s[Y], s[F], s[F], dprev, s)
     s[EV], s[EJ] = _envelopes(s[EV], s[EJ], s[DY], dprev, s[DECAY], s[INV_DT])
+    _laguerre(s[L0:L0 + 2 * LAGUERRE], 0.0, s)
     s[N] += 1.0
 
 
@@ -179,6 +213,28 @@ def _activity(y, decay, inv_dt, ev, ej):
         d = y[k] - y[k - 1]
         ev[k], ej[k] = _envelopes(ev[k - 1], ej[k - 1], d, dprev, decay, inv_dt)
         dprev = d
+
+
+@njit(cache=True)
+def _features(y, s, out):
+    """The Laguerre functions (_laguerre) at every sample of the command y, weights 1."""
+    phi = np.zeros(2 * LAGUERRE)
+    for k in range(1, y.shape[0]):
+        _laguerre(phi, (y[k] - y[k - 1]) * s[INV_DT], s)
+        out[k] = phi
+
+
+def model_error_features(ComC, dt, poles):
+    """The 2 x LAGUERRE Laguerre functions of the command rate at the two `poles` [1/s]
+    (samples x functions): the model error of the equivalent is fitted as their
+    weighted sum (servotwin.calibrate)."""
+    y = np.ascontiguousarray(ComC, dtype=np.float64)
+    s = np.zeros(len(FIELDS))
+    s[INV_DT] = 1.0 / dt
+    s[POLE0:POLE0 + 2] = [math.exp(-p * dt) for p in poles]
+    out = np.zeros((len(y), 2 * LAGUERRE))
+    _features(y, s, out)
+    return out
 
 
 def activity(ComC, dt, decay_time):
@@ -215,6 +271,8 @@ def _replay(s, y, z, f, residual, flags):
     inv, kk, h, c = s[INV_SIGMA], s[K_REF], s[H], s[C]
     x, v, y0, f0, gp, gm, dy = s[X], s[V], s[Y], s[F], s[GP], s[GM], s[DY]
     ev, ej, decay, inv_dt = s[EV], s[EJ], s[DECAY], s[INV_DT]
+    phi = s[L0:L0 + 2 * LAGUERRE].copy()
+    filtered = s[POLE0] != 0.0 or s[POLE0 + 1] != 0.0
     alarm = int(s[ALARM])
     first = s[FIRST]
     count = s[N]
@@ -227,6 +285,8 @@ def _replay(s, y, z, f, residual, flags):
         y0 = yk
         f0 = fk
         r = z[k] - x
+        if filtered:
+            r -= _laguerre(phi, dy * inv_dt, s)
         u = _excess(r, ev, ej, s)
         gp = max(0.0, gp + u - kk)
         gm = max(0.0, gm - u - kk)
@@ -238,6 +298,7 @@ def _replay(s, y, z, f, residual, flags):
         alarm |= fl
     s[X], s[V], s[Y], s[F], s[GP], s[GM], s[DY] = x, v, y0, f0, gp, gm, dy
     s[EV], s[EJ] = ev, ej
+    s[L0:L0 + 2 * LAGUERRE] = phi
     s[ALARM] = float(alarm)
     s[FIRST] = first
     s[N] = count + (n - start)
@@ -273,21 +334,27 @@ def cusum_threshold(k, arl):
 MIN_PER_SAMPLE = 1e-290
 
 
+def lagged_damping(params):
+    """C0 [N*s/m]: the damping that does not pass through the lag (see above); None for
+    an MSD."""
+    from .params import EHSA, EMA
+
+    if isinstance(params, EHSA):
+        lam = 1.0 + params.GP * params.CLK / params.GQ
+        return params.CJ + params.GP / params.GQ * params.AJ**2 / lam
+    if isinstance(params, EMA):
+        return params.CJ + params.CM / params.TG**2
+    return None
+
+
 def apparent(params):
     """The equivalent MSD of `params` with the apparent mass M + C0*tau (see above);
     an MSD is returned as it is."""
-    from .params import EHSA, EMA
-
     eq = equivalent(params)
-    tau = eq.checks.get("lag", 0.0)
-    if isinstance(params, EHSA):
-        lam = 1.0 + params.GP * params.CLK / params.GQ
-        c0 = params.CJ + params.GP / params.GQ * params.AJ**2 / lam
-    elif isinstance(params, EMA):
-        c0 = params.CJ + params.CM / params.TG**2
-    else:
+    c0 = lagged_damping(params)
+    if c0 is None:
         return eq.msd
-    return eq.msd.replace(M=eq.msd.M + c0 * tau)
+    return eq.msd.replace(M=eq.msd.M + c0 * eq.checks.get("lag", 0.0))
 
 
 def _positive(name, value):
@@ -354,6 +421,14 @@ class Monitor:
         if not isinstance(calibration, Calibration):
             calibration = Calibration.read(calibration)
         return calibration.monitor(dt)
+
+    def set_model_error(self, poles, weights):
+        """Subtract the model error sum w_j phi_j from the residual, phi the Laguerre
+        functions of the command rate at the two `poles` [1/s] (model_error_features):
+        what the calibration fitted to nominal records."""
+        s = self._s
+        s[POLE0:POLE0 + 2] = [math.exp(-p * self.dt) for p in poles]
+        s[W0:W0 + 2 * LAGUERRE] = weights
 
     def set_bound(self, bound0, bound_v, bound_j, decay_time, rate_limit=math.inf):
         """Forgive the residual up to bound0 + bound_v*ev + bound_j*ej [m], ev and ej the

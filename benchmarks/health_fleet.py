@@ -1,0 +1,71 @@
+"""A simulated fleet history for `servotwin health`: 60 flights of the aileron EHSA
+(../shared/examples/aileron.toml), one record each from the full model with 1 um
+transducer noise and its own random command sized to the actuator, the valve's flow
+and pressure gains wearing linearly by LOSS_PER_FLIGHT a flight (faults' valve_gain).
+
+    python benchmarks/health_fleet.py [--out DIR]
+
+The truth: Krel = GAP (GM/KSF) GP AJ falls with GP, so 'Krel<80%' is crossed when the
+loss reaches 20 %, at flight 1 + 0.2 / LOSS_PER_FLIGHT = 41. The script calibrates the
+monitor on 10 nominal records (`monitor calibrate`), then runs `servotwin health` on
+the first third, the first two thirds and the whole history, and prints the predicted
+crossing with its 95 % interval against the truth.
+"""
+
+import argparse
+import json
+import os
+
+import numpy as np
+
+from servotwin import EHSA, evaluate, faults
+from servotwin.cli import main as cli
+
+EXAMPLES = "/work/shared/examples"
+FLIGHTS = 60
+LOSS_PER_FLIGHT = 0.005
+THRESHOLD = 0.8
+TRUTH = 1 + (1 - THRESHOLD) / LOSS_PER_FLIGHT
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", default="health-fleet")
+    args = ap.parse_args()
+    params = os.path.join(EXAMPLES, "aileron.toml")
+    p = EHSA.read(params)
+    size = evaluate.sizing(p)
+    os.makedirs(os.path.join(args.out, "flights"), exist_ok=True)
+    nominal = []
+    for i, rec in enumerate(evaluate.nominal_runs(p, 10, None, evaluate.CALIBRATION_SEED)):
+        nominal.append(os.path.join(args.out, f"nominal{i + 1:02d}.csv"))
+        rec.write(nominal[-1])
+    cal = os.path.join(args.out, "monitor.toml")
+    assert cli(["monitor", "calibrate", *nominal, "--params", params, "--out", cal]) == 0
+    wear = faults.sized_for(p)["valve_gain"]
+    flights = []
+    for n in range(1, FLIGHTS + 1):
+        loss = LOSS_PER_FLIGHT * (n - 1)
+        command = evaluate.random_command(np.random.default_rng(20_000 + n), size.t_nominal,
+                                          size)
+        rec = faults.run(p, wear.at(severity=loss, onset=0.0, law="step") if loss else None,
+                         command, t_end=size.t_nominal, noise=evaluate.NOISE, seed=30_000 + n)
+        flights.append(os.path.join(args.out, "flights", f"flight{n:02d}.csv"))
+        rec.write(flights[-1])
+    rows = []
+    for share, count in (("1/3", FLIGHTS // 3), ("2/3", 2 * FLIGHTS // 3), ("all", FLIGHTS)):
+        folder = os.path.join(args.out, f"health_{count}")
+        assert cli(["health", *flights[:count], "--calibration", cal, "--threshold",
+                    f"Krel<{THRESHOLD:.0%}", "--out", folder]) == 0
+        with open(os.path.join(folder, "summary.json")) as fh:
+            s = json.load(fh)
+        lo, hi = s["crossing_interval"]
+        rows.append(f"| {share} ({count} flights) | {s['crossing']:.1f} | [{lo:.1f}, {hi:.1f}] "
+                    f"| {TRUTH:g} | {'yes' if lo <= TRUTH <= hi else 'NO'} | {s['trend']} |")
+    print("| history used | predicted crossing (flight) | 95 % interval | truth | covered "
+          "| trend |\n|---|---|---|---|---|---|")
+    print("\n".join(rows))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,128 @@
+"""Calibration on the user's own nominal records (a real aileron EHSA: second-order
+100 Hz valve, 5 Hz loop, +-40 mm): held-out nominal records give no alarm where the bare
+equivalent alarms, a fault is still found, the file round-trips, and unsuitable records
+are refused with the reason."""
+
+import io
+import math
+
+import numpy as np
+import pytest
+
+from servotwin import EHSA, InputFileError, Monitor, evaluate, faults, sine, step
+from servotwin.calibrate import Calibration, calibrate
+from servotwin.cli import main
+
+AILERON = EHSA.default().replace(  # ../shared/examples/aileron.toml, inlined
+    GAP=0.865, CorM=0.01, KSF=50.0, GM=1.9, valve_order=2, WSV=628.0, ZSV=0.7, XSM=3.8e-4,
+    GQ=2.866, GP=5.45e10, PSR=207e5, compressible=True, BE=1.5e9, VJ=150e-6, AJ=30e-4,
+    MJ=150.0, CJ=50.0, XJM=0.04)
+SIZE = evaluate.sizing(AILERON)
+
+
+@pytest.fixture(scope="module")
+def nominal():
+    return evaluate.nominal_runs(AILERON, 6, None, seed=10_000)
+
+
+@pytest.fixture(scope="module")
+def held_out():
+    return evaluate.nominal_runs(AILERON, 12, None, seed=1)
+
+
+@pytest.fixture(scope="module")
+def cal(nominal):
+    return calibrate(nominal, AILERON)
+
+
+def test_held_out_nominal_records_raise_no_alarm(cal, held_out):
+    assert evaluate.false_alarms(cal.monitor(), held_out) == 0
+    # The bare equivalent, thresholds from the transducer noise alone, cannot hold:
+    bare = Monitor.for_model(AILERON, held_out[0].dt, sigma=1e-6)
+    assert evaluate.false_alarms(bare, held_out) >= len(held_out) // 2
+
+
+def test_the_noise_is_the_transducer_noise(cal):
+    assert cal.sigma == pytest.approx(evaluate.NOISE, rel=0.1)
+
+
+def test_a_bias_and_a_gain_loss_are_still_found(cal):
+    mon = cal.monitor()
+    for name in ("sensor_bias", "valve_gain"):
+        fault = faults.sized_for(AILERON)[name].at(onset=SIZE.onset)
+        command = evaluate.random_command(np.random.default_rng(5), SIZE.t_fault, SIZE)
+        rec = faults.run(AILERON, fault, command, t_end=SIZE.t_fault, noise=1e-6, seed=3)
+        found, delay, _ = evaluate.detect(mon, rec, fault.onset)
+        assert found and delay < 0.05, name
+
+
+def test_the_file_round_trips(cal, tmp_path):
+    path = tmp_path / "monitor.toml"
+    cal.write(path)
+    text = path.read_text()
+    assert "apparent mass" in text and "# m, transducer noise rms" in text
+    again = Monitor.from_calibration(path)
+    assert again.state() == cal.monitor().state()
+    assert Calibration.read(path) == cal
+
+
+def test_no_excitation_is_refused(nominal):
+    still = [faults.run(AILERON, None, sine(1e-6, 2.0), t_end=1.0, noise=1e-6, seed=i)
+             for i in range(3)]
+    with pytest.raises(InputFileError, match="no excitation"):
+        calibrate(still, AILERON)
+
+
+def test_a_record_at_the_end_stop_is_refused(nominal):
+    far = faults.run(AILERON, None, step(0.0395) + sine(1e-3, 1.0), t_end=1.0)
+    with pytest.raises(InputFileError, match="end stop"):
+        calibrate([nominal[0], far], AILERON)
+
+
+def test_a_fault_in_every_record_is_refused():
+    leak = faults.sized_for(AILERON)["valve_gain"].at(onset=0.0, law="step")
+    aged = [faults.run(AILERON, leak, evaluate.random_command(np.random.default_rng(i), 1.0,
+                                                             SIZE), t_end=1.0, seed=i)
+            for i in range(3)]
+    with pytest.raises(InputFileError, match="fault already present"):
+        calibrate(aged, AILERON)
+
+
+def test_a_fault_in_one_record_is_refused(nominal):
+    loss = faults.sized_for(AILERON)["valve_gain"].at(onset=0.0, law="step")
+    odd = faults.run(AILERON, loss, evaluate.random_command(np.random.default_rng(9), 1.0,
+                                                            SIZE), t_end=1.0, seed=9)
+    with pytest.raises(InputFileError, match="record 4"):
+        calibrate(nominal[:3] + [odd], None)  # without parameters: records only
+
+
+def test_too_little_is_refused(nominal):
+    with pytest.raises(InputFileError, match="too little"):
+        calibrate([evaluate.nominal_runs(AILERON, 1, 0.3, seed=2)[0]], AILERON)
+
+
+def test_cli_calibrate_then_monitor_and_stream(nominal, held_out, tmp_path, capsys,
+                                               monkeypatch):
+    params = tmp_path / "aileron.toml"
+    params.write_text(AILERON.to_toml())
+    paths = []
+    for i, rec in enumerate(nominal):
+        paths.append(str(tmp_path / f"n{i}.csv"))
+        rec.write(paths[-1])
+    out = tmp_path / "monitor.toml"
+    assert main(["monitor", "calibrate", *paths, "--params", str(params), "--out",
+                 str(out)]) == 0
+    assert "apparent mass" in capsys.readouterr().out
+    held_out[0].write(tmp_path / "rec.csv")
+    assert main(["monitor", str(tmp_path / "rec.csv"), "--calibration", str(out)]) == 0
+    assert "no alarm" in capsys.readouterr().out
+    monkeypatch.setattr("sys.stdin", io.StringIO((tmp_path / "rec.csv").read_text()))
+    assert main(["monitor", "--stream", "--calibration", str(out)]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert len(lines) == len(held_out[0].t) + 1 and all(line.endswith(",0")
+                                                        for line in lines[1:])
+    # the calibration never overwrites a record
+    assert main(["monitor", "calibrate", paths[0], "--out", paths[0]]) == 2
+    assert main(["monitor", "calibrate", *paths, "--out", paths[0][:-4] + ".toml",
+                 "--params", str(tmp_path / "missing.toml")]) == 2
+    assert not math.isnan(Calibration.read(out).sigma)
