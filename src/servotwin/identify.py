@@ -297,13 +297,15 @@ def diagnose(fit, nominal, significance=3.0):
 EXPLAINED = 0.5  # a fault must remove at least this share of the nominal misfit
 AMBIGUOUS = 0.01  # faults whose shares differ by less than this are not told apart
 SEARCH = 20.0  # severities are searched up to this many times the documented default
+JAM_ONSETS = 8  # instants from alarm - lead to the alarm tried as a jam's onset
 
 
 def isolate(record, nominal, alarm_time, sigma, dt=1e-5, lead=0.005, candidates=None):
     """Name the fault behind an alarm at `alarm_time` [s]: a bank of single-fault fits.
 
     Each candidate fault of the model is put in as a step at `alarm_time - lead` and
-    at `alarm_time` (a sudden fault fires the alarm at once, a growing one later) and
+    at `alarm_time` (a sudden fault fires the alarm at once, a growing one later; a jam
+    at JAM_ONSETS instants between) and
     its severity fitted (bounded scalar search) to the measured XJ from
     `alarm_time - lead` on, the full model in the loop. The candidate that removes the
     largest share of the nominal model's misfit, if at least EXPLAINED, is named; the
@@ -331,8 +333,12 @@ def isolate(record, nominal, alarm_time, sigma, dt=1e-5, lead=0.005, candidates=
         if name == "sensor_noise":
             continue
         # The model runs on the record's time from its first sample: onsets shift by t0.
+        # A jam has no severity to fit but freezes the spool where it was at its onset,
+        # so its onset is searched on JAM_ONSETS instants instead of two.
+        starts = np.linspace(onset, max(float(alarm_time), onset),
+                             JAM_ONSETS if name == "spool_jam" else 2)
         fits = [_fit_severity(fault.at(onset=start - t0, law="step", duration=0.0), misfit)
-                for start in (onset, max(float(alarm_time), onset))]
+                for start in starts]
         severity, rest = min(fits, key=lambda f: f[1])
         scores[name] = (severity, 1.0 - rest / base)
     best = max(scores, key=lambda n: scores[n][1]) if scores else None
