@@ -126,3 +126,10 @@ def test_cli_calibrate_then_monitor_and_stream(nominal, held_out, tmp_path, caps
     assert main(["monitor", "calibrate", *paths, "--out", paths[0][:-4] + ".toml",
                  "--params", str(tmp_path / "missing.toml")]) == 2
     assert not math.isnan(Calibration.read(out).sigma)
+
+
+def test_a_calibration_is_for_its_sample_rate(cal):
+    from servotwin import ParameterError
+
+    with pytest.raises(ParameterError, match="sampled every"):
+        cal.monitor(2 * cal.dt)

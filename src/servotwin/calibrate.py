@@ -91,6 +91,11 @@ class Calibration:
     def monitor(self, dt=None):
         """The calibrated Monitor, sampled every `dt` [s] (default: the records')."""
         dt = self.dt if dt is None else dt
+        if abs(dt - self.dt) > 1e-6 * self.dt:
+            # The model-error filter and the thresholds are per sample of the records.
+            raise ParameterError(f"the calibration was made on records sampled every "
+                                 f"{self.dt:g} s, not {dt:g} s: calibrate on records of "
+                                 "this rate")
         mon = Monitor.for_model(self.prior(), dt, sigma=self.sigma,
                                 false_alarm_rate=self.false_alarm_rate, k=self.k)
         mon.set_bound(self.bound0 * self.margin, self.bound_v * self.margin,
