@@ -240,7 +240,8 @@ def calibrate(records, params=None, false_alarm_rate=1e-4, margin=MARGIN, k=1.0,
                  "samples": [len(r.t) for r in records],
                  "crossover": [crossover(f.msd) for f in fits],
                  "rms_residual": [float(np.sqrt(np.mean(r**2))) for r in residuals],
-                 "load_known": [r.FR is not None and bool(np.any(r.FR != 0)) for r in records]})
+                 "load_known": [r.FR is not None and bool(np.any(r.FR != 0)) for r in records],
+                 "M_held": all("M" in f.fixed for f in fits)})
     cal.monitor()  # the detector levels for this rate and step are checked here
     return cal
 
@@ -327,10 +328,16 @@ def _fit_model_error(records, residuals, dt, poles):
     return tuple(float(v) for v in w / scale)
 
 
+MIN_SIGMA = 1e-9  # [m] no position transducer resolves finer: the floor of sigma
+
+
 def _noise(residuals):
-    """The transducer noise rms: MAD of the residual's differences / sqrt(2)."""
+    """The transducer noise rms: MAD of the residual's differences / sqrt(2), at least
+    MIN_SIGMA (a noise-free simulated record would otherwise make a monitor that alarms
+    on rounding)."""
     d = np.concatenate([np.diff(r) for r in residuals])
-    return max(float(1.4826 * np.median(np.abs(d - np.median(d))) / math.sqrt(2)), 1e-12)
+    return max(float(1.4826 * np.median(np.abs(d - np.median(d))) / math.sqrt(2)),
+               MIN_SIGMA)
 
 
 def _fit_bound(records, residuals, dt, wc, sigma):

@@ -184,9 +184,11 @@ def _calibrate(args, paths):
                     names=paths)
     cal.write(args.out)
     m = cal.msd
+    held = " (held: no load known)" if cal.records["M_held"] else ""
     print(f"calibrated on {len(recs)} record(s), {sum(len(r.t) for r in recs)} samples at "
           f"dt = {cal.dt:.4g} s: Krel {m['Krel']:.4g} N/m, Cass {m['Cass']:.4g} N*s/m, "
-          f"apparent mass {m['M']:.4g} kg; noise {cal.sigma:.3g} m; model error up to "
+          f"apparent mass {m['M']:.4g} kg{held}; noise {cal.sigma:.3g} m; after the fitted "
+          "model-error filter, residual up to "
           f"{cal.bound0:.3g} m + {cal.bound_v:.3g} s x rate + {cal.bound_j:.3g} s x rate "
           f"change; wrote {args.out}")
 
