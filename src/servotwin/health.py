@@ -142,10 +142,15 @@ def prognose(table, threshold, baseline=None, seed=0):
     crossed = bool(y[-1] < level if threshold.below else y[-1] > level)
     span = max(float(x[-1] - x[0]), 1.0)
     horizon = last + HORIZON * span
-    crossing = _crossing(coef, level, last, horizon)
+    # Ahead of the last record; within the history once it is past the threshold.
+    start = float(x[0]) if crossed else last
+    crossing = _crossing(coef, level, start, horizon)
     rng = np.random.default_rng(seed)
     draws = rng.multivariate_normal(coef, cov, size=DRAWS, method="svd")
-    crossings = np.array([_crossing(c, level, last, horizon) for c in draws])
+    common = float(np.mean(table[f"{name}_hi"] - table[f"{name}_lo"])) / 2 / 1.96
+    offsets = common * rng.standard_normal(DRAWS)
+    crossings = np.array([_crossing(c, level + d, start, horizon)
+                          for c, d in zip(draws, offsets)])
     q = 100 * (1 - CONFIDENCE) / 2
     lo, hi = np.percentile(crossings, [q, 100 - q])
     return Prognosis(threshold, level, degree, coef, crossing, (float(lo), float(hi)), last,
@@ -218,10 +223,13 @@ def markdown(table, prognosis):
     for _, r in table.iterrows():
         lines.append(f"| {r['x']:g} | {os.path.basename(str(r['record']))} | {r[name]:.5g} | "
                      f"[{r[f'{name}_lo']:.5g}, {r[f'{name}_hi']:.5g}] | {r['rms_residual']:.3g} |")
-    when = ("already crossed" if p.crossed else
-            f"crossing at {p.crossing:.4g} (95 % interval {p.interval[0]:.4g} to "
-            f"{p.interval[1]:.4g}), {p.remaining:.4g} after the last record"
-            if math.isfinite(p.crossing) else "no crossing ahead within the horizon")
+    if not math.isfinite(p.crossing):
+        when = "no crossing ahead within the horizon"
+    else:
+        when = (f"{'crossed' if p.crossed else 'crossing'} at {p.crossing:.4g} (95 % "
+                f"interval {p.interval[0]:.4g} to {p.interval[1]:.4g}), "
+                + (f"{-p.remaining:.4g} before the last record" if p.crossed else
+                   f"{p.remaining:.4g} after the last record"))
     return ("\n".join(lines) + f"\n\nThreshold {p.threshold} = {p.level:.5g}; trend "
             f"{'line' if p.degree == 1 else 'parabola'}; {when}.\n")
 
