@@ -35,6 +35,16 @@ M + C0 tau matches the full model to second order; on the default EHSA it divide
 worst mismatch on validity-region commands by about 3.5. `sigma` is then calibrated on
 nominal data (Monitor.calibrate) rather than set to the bare transducer noise.
 
+On a real actuator that is not enough (a 100 Hz valve, a compressible column, a coil
+of some mH), and servotwin.calibrate fits from the user's nominal records what the
+monitor then subtracts and forgives (Monitor.from_calibration): the model error, as a
+weighted sum of Laguerre functions of the command rate (set_model_error), and a bound
+on what is left, growing with the command's recent activity (set_bound, activity()).
+The tests act on the residual beyond that bound. Both are zero on the bare equivalent.
+
+A sample that is not finite is refused (update raises, replay refuses the arrays)
+and leaves the monitor as it was; hold() lets a lost sample's time pass.
+
 `update()` is one compiled call per sample (on-board use); `replay()` runs whole arrays
 in one compiled loop. `state()` / `Monitor.restore()` save and restore everything as a
 dict of floats (JSON-ready).
