@@ -258,25 +258,19 @@ def activity(ComC, dt, decay_time):
 
 
 @njit(cache=True)
-def _first_bad(y, z, f):
-    """The index of the first sample not all finite, or -1."""
-    load = f.shape[0] > 0
-    for k in range(y.shape[0]):
-        if not _finite(y[k], z[k], f[k] if load else 0.0):
-            return k
-    return -1
-
-
-@njit(cache=True)
 def _replay(s, y, z, f, residual, flags):
     """_advance over arrays, the state held in locals (registers) through the loop.
     An empty `f` is no load: not read at all, which saves a third of the memory traffic.
-    The samples are all finite (replay checks them first)."""
+    Returns -1, or the index of the first sample not all finite, the state then left as
+    it was on entry."""
     n = y.shape[0]
     load = f.shape[0] > 0
     start = 0
+    saved = s.copy()
     if n > 0 and s[STARTED] == 0.0:
         residual[0], flags[0] = _advance(s, y[0], z[0], -f[0] if load else 0.0)
+        if flags[0] == INVALID:
+            return 0
         start = 1
     inv, kk, h, c = s[INV_SIGMA], s[K_REF], s[H], s[C]
     x, v, y0, f0, gp, gm, dy = s[X], s[V], s[Y], s[F], s[GP], s[GM], s[DY]
@@ -289,6 +283,9 @@ def _replay(s, y, z, f, residual, flags):
     for k in range(start, n):
         yk = y[k]
         fk = -f[k] if load else 0.0
+        if not _finite(yk, z[k], fk):
+            s[:] = saved
+            return k
         dprev = dy
         x, v, dy = _predict(x, v, y0, yk, f0, fk, dprev, s)
         ev, ej = _envelopes(ev, ej, dy, dprev, decay, inv_dt)
@@ -312,6 +309,7 @@ def _replay(s, y, z, f, residual, flags):
     s[ALARM] = float(alarm)
     s[FIRST] = first
     s[N] = count + (n - start)
+    return -1
 
 
 @functools.lru_cache(maxsize=64)
@@ -524,12 +522,11 @@ class Monitor:
                 and residual.shape == flags.shape == y.shape):
             raise ParameterError(f"replay: out must be a float64 and a uint8 array of "
                                  f"shape {y.shape}")
-        bad = _first_bad(y, z, f)
+        bad = _replay(self._s, y, z, f, residual, flags)
         if bad >= 0:
             raise ParameterError(f"replay: sample {bad} (ComC = {y[bad]!r}, XJ = {z[bad]!r}"
                                  f"{'' if FR is None else f', FR = {f[bad]!r}'}) is not "
                                  "finite; refused, the monitor's state unchanged")
-        _replay(self._s, y, z, f, residual, flags)
         return residual, flags
 
     # state ----------------------------------------------------------------------------
