@@ -47,6 +47,10 @@ def _positive(text):
     return value
 
 
+def _count_or_zero(text):
+    return 0 if text.strip() == "0" else _count(text)
+
+
 def add_parsers(subs):
     mon = subs.add_parser("monitor", help="replay a record (or a stream) through the "
                                           "monitor on the equivalent MSD")
@@ -90,9 +94,9 @@ def add_parsers(subs):
     ev.add_argument("--calibration", metavar="FILE.toml",
                     help="monitor with this calibration (default: one from 10 nominal "
                          "runs of the full model)")
-    ev.add_argument("--isolation-trials", type=_count, default=None, metavar="N",
+    ev.add_argument("--isolation-trials", type=_count_or_zero, default=None, metavar="N",
                     help="try isolation on the first N detected runs of each fault "
-                         "(default all)")
+                         "(default all; 0: none)")
     ev.add_argument("--out", default="servotwin-faults", metavar="DIR")
     ev.add_argument("--runs", type=_count, default=100, metavar="N",
                     help="nominal runs for the false-alarm count (default 100)")
