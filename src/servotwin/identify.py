@@ -120,6 +120,52 @@ def fit_msd(record, prior=None, fit=None, fixed=None):
     return _fit_result(sol, fit, scales, fixed, len(y))
 
 
+def explain(fit, record, prior=None):
+    """What a fit_msd result means, as sentences: the apparent mass and the lag it
+    implies, and a warning for each coefficient the record cannot tell (an interval
+    that spans zero; the load path when no load is known)."""
+    from .monitor import apparent, lagged_damping
+
+    notes, warnings = [], []
+    m = {**fit.values, **fit.fixed}["M"]
+    physical = _physical_mass(prior)
+    c0 = lagged_damping(prior) if prior is not None else None
+    meaning = ("M is an apparent mass: the moving mass plus the damping that bypasses "
+               "the valve or coil lag times that lag (M + C0*tau), which is the inertia "
+               "a lagged servo shows")
+    if "M" in fit.fixed:
+        meaning += f"; held at {m:.4g} kg (the prior's apparent mass) as no load is known"
+    if physical is not None and c0:
+        tau = (m - physical) / c0
+        meaning += (f"; against the moving mass {physical:.4g} kg it implies a lag of "
+                    f"{tau * 1e3:.3g} ms (C0 = {c0:.4g} N*s/m)")
+        if prior is not None and "M" not in fit.fixed:
+            expected = apparent(prior).M
+            meaning += f" (the parameter file's lag gives {expected:.4g} kg)"
+    notes.append(meaning)
+    if not _load_known(record):
+        warnings.append("no load column (or an all-zero one): the load path is not "
+                        "observable, so Kass is seen only through the static gain "
+                        "Krel/(Kass + Krel) and M is not identified; give FR to fit them")
+    for name in fit.values:
+        lo, hi = fit.interval(name)
+        if lo < 0.0 < hi:
+            warnings.append(f"{name}'s interval [{lo:.4g}, {hi:.4g}] spans zero: the "
+                            f"record cannot tell {name} from 0")
+    return notes, warnings
+
+
+def _physical_mass(prior):
+    """The moving mass a parameter set gives (reflected inertia included), or None."""
+    from .params import EHSA, EMA
+
+    if isinstance(prior, EHSA):
+        return prior.MJ
+    if isinstance(prior, EMA):
+        return prior.MJ + prior.JM / prior.TG**2
+    return None
+
+
 def _scale(p, name):
     value = getattr(p, name)
     if value > 0:
@@ -251,13 +297,15 @@ def diagnose(fit, nominal, significance=3.0):
 EXPLAINED = 0.5  # a fault must remove at least this share of the nominal misfit
 AMBIGUOUS = 0.01  # faults whose shares differ by less than this are not told apart
 SEARCH = 20.0  # severities are searched up to this many times the documented default
+JAM_ONSETS = 8  # instants from alarm - lead to the alarm tried as a jam's onset
 
 
 def isolate(record, nominal, alarm_time, sigma, dt=1e-5, lead=0.005, candidates=None):
     """Name the fault behind an alarm at `alarm_time` [s]: a bank of single-fault fits.
 
     Each candidate fault of the model is put in as a step at `alarm_time - lead` and
-    at `alarm_time` (a sudden fault fires the alarm at once, a growing one later) and
+    at `alarm_time` (a sudden fault fires the alarm at once, a growing one later; a jam
+    at JAM_ONSETS instants between) and
     its severity fitted (bounded scalar search) to the measured XJ from
     `alarm_time - lead` on, the full model in the loop. The candidate that removes the
     largest share of the nominal model's misfit, if at least EXPLAINED, is named; the
@@ -285,8 +333,12 @@ def isolate(record, nominal, alarm_time, sigma, dt=1e-5, lead=0.005, candidates=
         if name == "sensor_noise":
             continue
         # The model runs on the record's time from its first sample: onsets shift by t0.
+        # A jam has no severity to fit but freezes the spool where it was at its onset,
+        # so its onset is searched on JAM_ONSETS instants instead of two.
+        starts = np.linspace(onset, max(float(alarm_time), onset),
+                             JAM_ONSETS if name == "spool_jam" else 2)
         fits = [_fit_severity(fault.at(onset=start - t0, law="step", duration=0.0), misfit)
-                for start in (onset, max(float(alarm_time), onset))]
+                for start in starts]
         severity, rest = min(fits, key=lambda f: f[1])
         scores[name] = (severity, 1.0 - rest / base)
     best = max(scores, key=lambda n: scores[n][1]) if scores else None
