@@ -128,6 +128,9 @@ def parser():
 
     for group in (cli_sweep, cli_analysis, cli_monitor):
         group.add_parsers(subs)
+    from .app import command as app_command
+
+    app_command.add_parser(subs)
     return top
 
 

@@ -1,0 +1,111 @@
+"""The scenario of a live run: command and load as the command line's SPECs, the run's
+length and its time step, each as the text the page holds.
+
+Defaults are sized to the actuator (DESIGN §7.4), not taken from the paper's servo:
+- command: a step of 90 % of the largest step that reaches no limit
+  (equivalence.linear_step) or of the end stop, whichever is smaller, rounded down to
+  two digits (the paper's 0.9 mm for its EHSA, whose linear step is 1 mm);
+- run length: SETTLE_SPANS slowest time constants of the equivalent (twice its 2 %
+  settling time), rounded to the nearest 1-2-5 value (the paper's 0.05 s for its EHSA,
+  whose slowest pole is at 156 rad/s);
+- time step: "auto", the library's default or finer where the model's fastest mode
+  asks for it (linear.accurate_dt).
+"""
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import signals
+from ..equivalence import equivalent, linear_step
+from ..errors import StepSizeError
+from ..linear import accurate_dt
+from ..units import to_si
+from .fields import number_text
+
+# The fields of a scenario, with what each takes (the page's tooltips).
+SCENARIO_LABELS = {
+    "command": "position command ComC as a SPEC: step:0.9mm, ramp:0.1m/s@10ms, sine:1mm,5Hz, "
+               "chirp:0.1mm,1Hz,100Hz, csv:PATH, or a sum joined by +",
+    "load": "external load FR as a SPEC (positive opposes positive motion), e.g. step:8kN; "
+            "blank: none",
+    "t_end": "run length, e.g. 0.05 s or 50 ms",
+    "dt": "time step, e.g. 10 us; auto: the default or finer, as the model's fastest mode asks",
+}
+SETTLE_SPANS = 8.0
+STEP_SHARE = 0.9
+AUTO = "auto"
+# A live run longer than this is refused: it would hold the page for seconds.
+MAX_LIVE_STEPS = 1_000_000
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """Texts as typed: command and load SPECs ('' for none), t_end and dt (times, units
+    allowed; dt may be AUTO)."""
+
+    command: str
+    load: str = ""
+    t_end: str = "0.05 s"
+    dt: str = AUTO
+
+    def command_signal(self):
+        return signals.parse(self.command, "command") if self.command.strip() else None
+
+    def load_signal(self):
+        return signals.parse(self.load, "load") if self.load.strip() else None
+
+    def t_end_s(self):
+        return _positive_time("--t-end", self.t_end)
+
+    def dt_s(self, p):
+        """The time step [s] for the set `p`."""
+        if self.dt.strip().lower() == AUTO:
+            return accurate_dt(p)
+        return _positive_time("--dt", self.dt)
+
+    def run_arguments(self, p):
+        """(command, load, t_end, dt) for compare(), every text read and the run's size
+        checked."""
+        command, load = self.command_signal(), self.load_signal()
+        t_end, dt = self.t_end_s(), self.dt_s(p)
+        steps = t_end / dt
+        if steps > MAX_LIVE_STEPS:
+            raise StepSizeError(f"t_end/dt = {steps:.3g} steps is more than the live view's "
+                                f"{MAX_LIVE_STEPS:g}; shorten t_end or raise dt")
+        return command, load, t_end, dt
+
+
+def _positive_time(option, text):
+    value = to_si(option, text, "s")
+    if not (math.isfinite(value) and value > 0):
+        raise StepSizeError(f"{option} = {text!r} is not allowed; use a positive time")
+    return value
+
+
+def sized(p):
+    """The default scenario of the full-model set `p` (see the module's docstring)."""
+    step = STEP_SHARE * min(linear_step(p), p.XJM)
+    return Scenario(command=f"step:{number_text(round_down(step * 1e3))}mm",
+                    t_end=f"{number_text(nice(run_length(p)))} s")
+
+
+def run_length(p):
+    """SETTLE_SPANS slowest time constants [s] of the equivalent of `p`."""
+    m = equivalent(p).msd
+    slowest = float(np.min(np.abs(np.roots([m.M, m.Cass + m.Crel, m.Kass + m.Krel]).real)))
+    return SETTLE_SPANS / slowest
+
+
+def round_down(x, digits=2):
+    """x rounded down to `digits` significant digits."""
+    scale = 10.0 ** (math.floor(math.log10(x)) - digits + 1)
+    return math.floor(x / scale + 1e-9) * scale
+
+
+def nice(x):
+    """The 1-2-5 value nearest x on a log scale."""
+    decade = 10.0 ** math.floor(math.log10(x))
+    candidates = [k * decade for k in (1.0, 2.0, 5.0, 10.0)]
+    return float(min(candidates, key=lambda c: abs(math.log(c / x))))
