@@ -7,6 +7,7 @@ place and keeps the library's message under the field's name. Nothing here knows
 the page: the tests drive it directly.
 """
 
+import dataclasses
 import io
 import math
 import os
@@ -103,8 +104,7 @@ class Explorer:
 
     def _with(self, name, text):
         if name in SCENARIO_FIELDS:
-            changes = {f: self.texts[f] for f in SCENARIO_FIELDS}
-            return self.params, scenario.Scenario(**changes)
+            return self.params, dataclasses.replace(self.scenario, **{name: text})
         value = fields.value_of(type(self.params), name, text)
         return self.params.replace(**{name: value}), self.scenario
 

@@ -4,10 +4,13 @@ length and its time step, each as the text the page holds.
 Defaults are sized to the actuator (DESIGN §7.4), not taken from the paper's servo:
 - command: a step of 90 % of the largest step that reaches no limit
   (equivalence.linear_step) or of the end stop, whichever is smaller, rounded down to
-  two digits (the paper's 0.9 mm for its EHSA, whose linear step is 1 mm);
-- run length: SETTLE_SPANS slowest time constants of the equivalent (twice its 2 %
-  settling time), rounded to the nearest 1-2-5 value (the paper's 0.05 s for its EHSA,
-  whose slowest pole is at 156 rad/s);
+  two digits (the paper's 0.9 mm for its EHSA, whose linear step is 1 mm; 0.9 mm for
+  a servo without limits);
+- run length: SETTLE_SPANS slowest time constants of the equivalent, rounded up to a
+  1-2-5 value (the paper's 0.05 s for its EHSA, whose slowest pole is at 156 rad/s):
+  its 2 % settling time lies well inside the run, and by the end the slow mode has
+  decayed to exp(-7.5) = 0.06 % of the step (DEFAULT_T_END for a servo that does not
+  return, Krel + Kass = 0);
 - time step: "auto", the library's default or finer where the model's fastest mode
   asks for it (linear.accurate_dt).
 """
@@ -21,6 +24,7 @@ from .. import signals
 from ..equivalence import equivalent, linear_step
 from ..errors import StepSizeError
 from ..linear import accurate_dt
+from ..simulate import DEFAULT_T_END
 from ..units import to_si
 from .fields import number_text
 
@@ -33,8 +37,9 @@ SCENARIO_LABELS = {
     "t_end": "run length, e.g. 0.05 s or 50 ms",
     "dt": "time step, e.g. 10 us; auto: the default or finer, as the model's fastest mode asks",
 }
-SETTLE_SPANS = 8.0
+SETTLE_SPANS = 7.5
 STEP_SHARE = 0.9
+PAPER_STEP = 9e-4  # [m] the step of a servo with no limit at all (the paper's step case)
 AUTO = "auto"
 # A live run longer than this is refused: it would hold the page for seconds.
 MAX_LIVE_STEPS = 1_000_000
@@ -87,15 +92,18 @@ def _positive_time(option, text):
 def sized(p):
     """The default scenario of the full-model set `p` (see the module's docstring)."""
     step = STEP_SHARE * min(linear_step(p), p.XJM)
+    step = step if math.isfinite(step) else PAPER_STEP
+    length = run_length(p)
+    length = length if math.isfinite(length) else DEFAULT_T_END
     return Scenario(command=f"step:{number_text(round_down(step * 1e3))}mm",
-                    t_end=f"{number_text(nice(run_length(p)))} s")
+                    t_end=f"{number_text(nice(length))} s")
 
 
 def run_length(p):
     """SETTLE_SPANS slowest time constants [s] of the equivalent of `p`."""
     m = equivalent(p).msd
     slowest = float(np.min(np.abs(np.roots([m.M, m.Cass + m.Crel, m.Kass + m.Krel]).real)))
-    return SETTLE_SPANS / slowest
+    return SETTLE_SPANS / slowest if slowest > 0 else math.inf
 
 
 def round_down(x, digits=2):
@@ -105,7 +113,6 @@ def round_down(x, digits=2):
 
 
 def nice(x):
-    """The 1-2-5 value nearest x on a log scale."""
+    """The smallest 1-2-5 value >= x."""
     decade = 10.0 ** math.floor(math.log10(x))
-    candidates = [k * decade for k in (1.0, 2.0, 5.0, 10.0)]
-    return float(min(candidates, key=lambda c: abs(math.log(c / x))))
+    return float(next(k * decade for k in (1.0, 2.0, 5.0, 10.0) if k * decade >= x * (1 - 1e-12)))
