@@ -53,6 +53,9 @@ class EHSA(ParamSet):
                        display="MPa", lo_open=True, allow_inf=True)
     CLK: float = param(0.0, "m^3/(s*Pa)", "internal leakage coefficient across the piston",
                        display="m^3/(s*Pa)")
+    valve_law: str = option("linear", "pressure-flow law of the valve: 'linear' (the paper's, "
+                                      "PJ clipped at PSR) or 'orifice' (square-root metering, "
+                                      "DESIGN §7.2)", ("linear", "orifice"))
     compressible: bool = option(False, "fluid compressibility (hydraulic capacity) on/off",
                                 (False, True))
     BE: float = param(1.5e9, "Pa", "fluid bulk modulus (with compressible)", display="GPa",
@@ -70,6 +73,13 @@ class EHSA(ParamSet):
     FDJ: float = dynamic_friction()
     friction: str = friction_law()
     DV: float = stick_band()
+
+    @classmethod
+    def from_datasheet(cls, source):
+        """The set a datasheet gives (a TOML file's path or a dict of tables; DESIGN §7.1)."""
+        from .datasheet import from_datasheet
+
+        return from_datasheet(cls, source)
 
     def _check_relations(self):
         check_friction(self)
