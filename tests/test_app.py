@@ -415,3 +415,39 @@ def test_the_page_slider_rests_on_a_zero_parameter():
     page.tune_name.value = "GAS"
     assert page.slider.disabled and "type a positive finite value" in page.slider.name
 
+
+
+# datasheets --------------------------------------------------------------------------
+def _sheet(model):
+    from servotwin.params.datasheet import example
+
+    return example(model)
+
+
+@pytest.mark.parametrize("model, cls", [("ehsa", EHSA), ("ema", EMA)])
+def test_an_uploaded_datasheet_fills_every_field(model, cls):
+    path = _sheet(model)
+    ex = Explorer()
+    with open(path, "rb") as fh:
+        ex.upload_datasheet("sheet.toml", fh.read())
+    want = cls.from_datasheet(path)
+    assert ex.params == want and ex.model == model
+    assert all(ex.texts[n] == fields.text_of(want, n) for n in want.names())
+    assert read_datasheet(path) == want  # servotwin app --datasheet FILE
+
+
+def test_a_bad_datasheet_is_named_as_the_command_line_names_it(capsys, tmp_path):
+    path = tmp_path / "sheet.toml"
+    path.write_text('[servovalve]\nrated_current = "10 mA"\n')
+    ex = Explorer()
+    with pytest.raises(ParameterError) as err:
+        ex.upload_datasheet("sheet.toml", path.read_bytes())
+    cli = _cli_error(capsys, ["params", "ehsa", "--datasheet", str(path)])
+    assert str(err.value) == cli.replace(repr(str(path)), repr("sheet.toml"))
+
+
+def test_idle_parameters_are_named_with_the_reason():
+    ex = Explorer()
+    assert "TSV" not in ex.idle() and "BE" in ex.idle()  # incompressible by default
+    assert ex.set("valve_order", "2")
+    assert ex.idle()["TSV"].startswith("no effect with valve_order = 2")

@@ -20,6 +20,7 @@ from ..compare import compare
 from ..equivalence import crossover
 from ..errors import InputFileError, ParameterError, ServotwinError
 from ..paper import MODELS
+from ..params.effect import IneffectiveParameterWarning, inactive
 from . import checks, fields, scenario, traces
 
 SCENARIO_FIELDS = tuple(scenario.SCENARIO_LABELS)
@@ -67,6 +68,16 @@ class Explorer:
     def traces(self):
         return traces.of(self.comparison)
 
+    def idle(self):
+        """{name: why} of the parameters the set's configuration does not use (TSV of a
+        second-order valve, BE of an incompressible fluid...)."""
+        out = {}
+        for name in self.params.names():
+            rule = inactive(self.params, name)
+            if rule is not None:
+                out[name] = f"no effect {rule.why}"
+        return out
+
     # changes --------------------------------------------------------------------------
     def load(self, params):
         """Start over from the set `params` and the scenario sized to it."""
@@ -106,7 +117,14 @@ class Explorer:
         if name in SCENARIO_FIELDS:
             return self.params, dataclasses.replace(self.scenario, **{name: text})
         value = fields.value_of(type(self.params), name, text)
-        return self.params.replace(**{name: value}), self.scenario
+        if isinstance(value, str):  # a switch: read by the library
+            with warnings.catch_warnings():
+                # what a switch leaves idle, idle() says beside each field
+                warnings.simplefilter("ignore", IneffectiveParameterWarning)
+                return self.params.replace(**{name: value}), self.scenario
+        # A number, read in its unit already (fields.si): the set checks it as given
+        # in SI, with the same message as --set NAME='TEXT UNIT'.
+        return dataclasses.replace(self.params, **{name: value}), self.scenario
 
     def _retry(self):
         """Fields refused before may fit now (FDJ once FSJ was raised): take them."""
@@ -128,7 +146,13 @@ class Explorer:
         does."""
         table = _toml(filename, data)
         cls = MODELS[datasheet_model(filename, table)]
-        self.load(_labelled(filename, lambda: cls.from_datasheet(table)))
+        try:
+            params = cls.from_datasheet(table)
+        except ServotwinError as exc:
+            # Named as `--datasheet FILENAME` names it, not as a table in memory.
+            text = str(exc).replace("datasheet: ", f"datasheet {filename!r}: ", 1)
+            raise type(exc)(text) from None
+        self.load(params)
 
     def params_toml(self):
         """The current set as a parameter file that `--params` reads back exactly."""

@@ -97,8 +97,8 @@ def number_text(x):
 
 
 def value_of(cls, name, text):
-    """What `text` typed in the field `name` passes to ParamSet.replace: a switch's
-    text as it is, a number in SI (a bare number read in the display unit)."""
+    """What `text` typed in the field `name` stands for: a switch's text as it is (for
+    ParamSet.replace), a number in SI (a bare number read in the display unit)."""
     spec = cls.spec(name)
     text = text.strip()
     if spec.choices is not None:

@@ -25,6 +25,7 @@ from .traces import STYLES
 SLIDER_STEPS = 20  # per decade side: 10**(1/20) = 1.122 a step
 CSS = """
 .st-error {color: #b00020; font-size: 12px; margin: 0 0 4px 0;}
+.st-idle {color: #777777; font-size: 11px; margin: 0 0 2px 0;}
 .st-table table {border-collapse: collapse; font-size: 13px;}
 .st-table td, .st-table th {padding: 2px 8px; border-bottom: 1px solid #e4e4e4;
   text-align: left; vertical-align: top;}
@@ -328,10 +329,12 @@ class Page:
                     span.location = sign * panel.limit if panel.limit is not None else 0.0
             self.coefficients.object = _coefficients_html(ex.coefficients())
             self.checks.object = _checks_html(ex.checks(), ex.notes())
+            idle = ex.idle()
             for name, (_, pane) in self.field_inputs.items():
-                if self.shown_errors.get(name, "") != ex.errors.get(name, ""):
-                    _show_error(pane, ex.errors.get(name, ""))
-            self.shown_errors = dict(ex.errors)
+                said = _remark(ex.errors.get(name), idle.get(name))
+                if self.shown_errors.get(name, "") != said:
+                    pane.object, pane.visible = said, bool(said)
+                    self.shown_errors[name] = said
             refused = ", ".join(ex.errors)
             self.status.object = (
                 f"<span class='st-bad'>not taken: {refused}</span> — the plots show the "
@@ -371,6 +374,13 @@ def _label(name, doc, width):
 def _error_pane(name):
     return pn.pane.HTML("", css_classes=["st-error", f"st-error-{name}"], visible=False,
                         sizing_mode="stretch_width", stylesheets=[CSS], margin=(0, 5))
+
+
+def _remark(error, idle):
+    """What the pane under a field says: the library's error, else why it is idle."""
+    if error:
+        return f"<div class='st-error'>{error}</div>"
+    return f"<div class='st-idle'>{idle}</div>" if idle else ""
 
 
 def _show_error(pane, message):
