@@ -1,0 +1,229 @@
+"""`servotwin app` as a user meets it: the command serves the page, Chromium (the
+operating system's, driven by Playwright) loads it, and the tests type, slide, upload
+and download as a person would. Run them alone with `pytest -m browser`; without a
+Chromium they skip, saying how to get one.
+
+The latency from a slider step to the redrawn plot is measured in the page (keydown to
+the second animation frame after the plot's data arrived) and printed, not asserted;
+benchmarks/app_latency.py measures it over many steps.
+"""
+
+import math
+import os
+import shutil
+import socket
+import subprocess
+import sys
+import time
+import urllib.request
+
+import pytest
+
+from servotwin import EHSA
+from servotwin.app.fields import text_of
+from servotwin.cli import main
+
+pytestmark = pytest.mark.browser
+
+CHROMIUM = os.environ.get("SERVOTWIN_CHROMIUM", "/usr/bin/chromium")
+ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+        "--disable-background-networking", "--disable-component-update", "--disable-sync"]
+START_TIMEOUT = 180.0  # [s] a first start compiles the kernels and loads Panel
+WAIT = 60_000  # [ms] for the page on a busy 2-core machine
+
+# Installs a probe in the page: the time of the last keydown, and of the second animation
+# frame after the position plot's data last changed (the frame that shows it).
+PROBE = """() => {
+  const source = Bokeh.documents[0].get_model_by_name('st-source-position');
+  window.__st = {down: null, drawn: null, changes: 0};
+  document.addEventListener('keydown', () => {
+    window.__st.down = performance.now(); window.__st.drawn = null; }, true);
+  source.properties.data.change.connect(() => {
+    window.__st.changes += 1;
+    requestAnimationFrame(() => requestAnimationFrame(() => {
+      window.__st.drawn = performance.now(); }));
+  });
+  return true;
+}"""
+POSITION = """() => {
+  const d = Bokeh.documents[0].get_model_by_name('st-source-position').data;
+  return {t: Array.from(d.t), xj: Array.from(d.y1)};
+}"""
+
+
+def chromium_or_skip():
+    pytest.importorskip("playwright.sync_api", reason="playwright is not installed: "
+                        "pip install '.[test]'")
+    if not (os.path.exists(CHROMIUM) or shutil.which(CHROMIUM)):
+        pytest.skip(f"no Chromium at {CHROMIUM}: install the operating system's "
+                    "(apt-get install chromium) or set SERVOTWIN_CHROMIUM to one")
+    return CHROMIUM
+
+
+def free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture(scope="module")
+def browser():
+    path = chromium_or_skip()
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as pw:
+        b = pw.chromium.launch(executable_path=path, args=ARGS)
+        yield b
+        b.close()
+
+
+@pytest.fixture(scope="module")
+def server(browser, tmp_path_factory):
+    """`servotwin app --port N` in a process of its own, as a user starts it."""
+    port = free_port()
+    log = tmp_path_factory.mktemp("app") / "server.log"
+    with open(log, "w") as out:
+        proc = subprocess.Popen([sys.executable, "-m", "servotwin.cli", "app", "--port",
+                                 str(port)], stdout=out, stderr=subprocess.STDOUT)
+    url = f"http://localhost:{port}/"
+    deadline = time.monotonic() + START_TIMEOUT
+    try:
+        while True:
+            if proc.poll() is not None:
+                pytest.fail(f"servotwin app exited with {proc.returncode}: {log.read_text()}")
+            try:
+                urllib.request.urlopen(url, timeout=30).close()
+                break
+            except OSError:
+                if time.monotonic() > deadline:
+                    pytest.fail(f"servotwin app did not answer in {START_TIMEOUT:g} s")
+                time.sleep(0.5)
+        yield url
+    finally:
+        proc.terminate()
+        proc.wait(timeout=30)
+
+
+@pytest.fixture()
+def page(browser, server):
+    context = browser.new_context(accept_downloads=True, viewport={"width": 1500, "height": 1200})
+    p = context.new_page()
+    p.set_default_timeout(WAIT)
+    p.goto(server, timeout=WAIT)
+    p.locator("[data-coef='Krel']").wait_for()
+    yield p
+    context.close()
+
+
+def coef(page, name):
+    return page.locator(f"[data-coef='{name}']").inner_text()
+
+
+def field(page, name):
+    return page.locator(f".st-field-{name} input")
+
+
+def type_into(page, name, text):
+    box = field(page, name)
+    box.fill(text)
+    box.press("Enter")
+
+
+def wait_text(page, name, text):
+    from playwright.sync_api import expect
+
+    expect(page.locator(f"[data-coef='{name}']")).to_have_text(text, timeout=WAIT)
+
+
+def cli_error(capsys, argv):
+    assert main(argv) == 2
+    return capsys.readouterr().err.strip().removeprefix("servotwin: error: ")
+
+
+# ------------------------------------------------------------------------------------
+def test_the_page_loads_with_the_papers_servo(page):
+    assert page.title() == "servotwin"
+    assert coef(page, "Krel") == "5e+07 N/m"  # GAP·(GM/KSF)·GP·AJ = 10·5e-5·5e10·2e-3
+    assert coef(page, "ζ") == "1.6"
+    assert coef(page, "Cass") == "320050 N·s/m"
+    assert field(page, "GAP").input_value() == "1e4"
+    assert field(page, "command").input_value() == "step:0.9mm"
+    for name in ("lag", "lag_x_crossover", "Kass_over_Krel", "linear_step", "rate_limit"):
+        assert page.locator(f"[data-check='{name}']").count() == 1
+    assert page.locator("canvas").count() >= 1
+
+
+def test_moving_gap_updates_krel_zeta_and_the_plot(page, capsys):
+    page.wait_for_function("() => window.Bokeh && Bokeh.documents.length > 0")
+    page.evaluate(PROBE)
+    before = page.evaluate(POSITION)
+    handle = page.locator(".st-slider .noUi-handle").first
+    handle.focus()
+    page.keyboard.press("ArrowRight")
+    page.wait_for_function("() => window.__st.drawn !== null")
+    latency = page.evaluate("() => window.__st.drawn - window.__st.down")
+    gap_text = field(page, "GAP").input_value()
+    assert gap_text == "1.12e4"  # one step of 10**(1/20) up from 1e4 mA/m
+    p = EHSA.default()
+    krel = float(gap_text) * 1e-3 * p.GM / p.KSF * p.GP * p.AJ  # eq. 6
+    cass = p.CJ + p.GP / p.GQ * p.AJ**2  # eq. 8
+    wait_text(page, "Krel", f"{krel:.6g} N/m")
+    assert coef(page, "ζ") == f"{cass / (2 * math.sqrt(p.MJ * krel)):.4g}"
+    after = page.evaluate(POSITION)
+    assert after["t"] == before["t"]
+    # a stiffer loop rises sooner: at 5 ms the surface is further along
+    k = min(range(len(after["t"])), key=lambda i: abs(after["t"][i] - 5.0))
+    assert after["xj"][k] > before["xj"][k] * 1.05
+    with capsys.disabled():
+        print(f"\n[app latency] slider step -> redrawn plot: {latency:.0f} ms (target < 200 ms;"
+              f" load average {os.getloadavg()[0]:.1f}; benchmarks/app_latency.py for more)")
+
+
+def test_loading_a_datasheet_fills_the_fields(page):
+    from servotwin.params.datasheet import example
+
+    path = str(example("ehsa"))
+    want = EHSA.from_datasheet(path)
+    page.locator(".st-upload-datasheet input[type=file]").set_input_files(path)
+    from playwright.sync_api import expect
+
+    expect(field(page, "GP")).to_have_value(text_of(want, "GP"), timeout=WAIT)
+    for name in ("GAP", "AJ", "MJ", "XJM", "WSV", "PSR", "GQ", "VJ"):
+        assert field(page, name).input_value() == text_of(want, name), name
+    for name in ("valve_order", "compressible"):
+        assert page.locator(f".st-field-{name} select").input_value() == text_of(want, name)
+    wait_text(page, "M", f"{want.MJ:.6g} kg")
+
+
+def test_a_downloaded_parameter_file_is_accepted_by_compare(page, tmp_path, capsys):
+    type_into(page, "GAP", "2e4")
+    wait_text(page, "Krel", "1e+08 N/m")
+    with page.expect_download() as info:
+        page.locator(".st-download-params button").click()
+    path = tmp_path / info.value.suggested_filename
+    info.value.save_as(path)
+    assert path.name == "ehsa.toml"
+    assert main(["compare", "ehsa", "--params", str(path), "--json"]) == 0
+    out = capsys.readouterr().out
+    assert '"Krel": 100000000.0' in out and '"limits_reached": []' in out
+
+
+def test_an_out_of_range_value_shows_the_command_lines_message(page, capsys):
+    type_into(page, "GAP", "-5")
+    error = page.locator(".st-error-GAP div.st-error")
+    error.wait_for()
+    assert error.inner_text() == cli_error(capsys, ["compare", "ehsa", "--set", "GAP=-5 mA/m"])
+    assert coef(page, "Krel") == "5e+07 N/m"  # the last accepted set stays
+    type_into(page, "command", "stp:1mm")
+    error = page.locator(".st-error-command div.st-error")
+    error.wait_for()
+    assert error.inner_text() == cli_error(capsys, ["compare", "ehsa", "--command", "stp:1mm"])
+
+
+def test_an_ema_at_its_current_limit_says_so(page):
+    page.get_by_role("button", name="EMA").click()
+    field(page, "ISAT").wait_for()
+    type_into(page, "command", "step:0.9mm")
+    type_into(page, "ISAT", "40")
+    page.locator("[data-check='limit: current']").wait_for()
+    assert "current" in coef(page, "limits reached")
