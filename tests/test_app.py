@@ -451,3 +451,13 @@ def test_idle_parameters_are_named_with_the_reason():
     assert "TSV" not in ex.idle() and "BE" in ex.idle()  # incompressible by default
     assert ex.set("valve_order", "2")
     assert ex.idle()["TSV"].startswith("no effect with valve_order = 2")
+
+
+def test_a_limit_is_drawn_on_the_side_the_signal_comes_near():
+    ex = Explorer(EMA.default())
+    ex.set("ISAT", "40")
+    current = {p.name: p for p in ex.traces().panels}["I"]
+    assert current.limit_lines() == (40.0, None)  # driven up to +ISAT, never near -ISAT
+    cor = {p.name: p for p in Explorer().traces().panels}["Cor"]
+    assert cor.limit_lines() == (10.0, None)  # 9 mA of 10 mA at the step
+    assert {p.name: p for p in Explorer().traces().panels}["DXJ"].limit_lines() == (None, None)

@@ -10,60 +10,26 @@ benchmarks/app_latency.py measures it over many steps.
 
 import math
 import os
-import shutil
-import socket
-import subprocess
-import sys
-import time
-import urllib.request
 
 import pytest
 
 from servotwin import EHSA
+from servotwin.app import browser as browser_tools
 from servotwin.app.fields import text_of
 from servotwin.cli import main
 
 pytestmark = pytest.mark.browser
 
-CHROMIUM = os.environ.get("SERVOTWIN_CHROMIUM", "/usr/bin/chromium")
-ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-        "--disable-background-networking", "--disable-component-update", "--disable-sync"]
-START_TIMEOUT = 180.0  # [s] a first start compiles the kernels and loads Panel
 WAIT = 60_000  # [ms] for the page on a busy 2-core machine
-
-# Installs a probe in the page: the time of the last keydown, and of the second animation
-# frame after the position plot's data last changed (the frame that shows it).
-PROBE = """() => {
-  const source = Bokeh.documents[0].get_model_by_name('st-source-position');
-  window.__st = {down: null, drawn: null, changes: 0};
-  document.addEventListener('keydown', () => {
-    window.__st.down = performance.now(); window.__st.drawn = null; }, true);
-  source.properties.data.change.connect(() => {
-    window.__st.changes += 1;
-    requestAnimationFrame(() => requestAnimationFrame(() => {
-      window.__st.drawn = performance.now(); }));
-  });
-  return true;
-}"""
-POSITION = """() => {
-  const d = Bokeh.documents[0].get_model_by_name('st-source-position').data;
-  return {t: Array.from(d.t), xj: Array.from(d.y1)};
-}"""
 
 
 def chromium_or_skip():
     pytest.importorskip("playwright.sync_api", reason="playwright is not installed: "
                         "pip install '.[test]'")
-    if not (os.path.exists(CHROMIUM) or shutil.which(CHROMIUM)):
-        pytest.skip(f"no Chromium at {CHROMIUM}: install the operating system's "
-                    "(apt-get install chromium) or set SERVOTWIN_CHROMIUM to one")
-    return CHROMIUM
-
-
-def free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
+    if browser_tools.chromium() is None:
+        pytest.skip(f"no Chromium at {browser_tools.CHROMIUM}: install the operating "
+                    "system's (apt-get install chromium) or set SERVOTWIN_CHROMIUM to one")
+    return browser_tools.chromium()
 
 
 @pytest.fixture(scope="module")
@@ -72,7 +38,7 @@ def browser():
     from playwright.sync_api import sync_playwright
 
     with sync_playwright() as pw:
-        b = pw.chromium.launch(executable_path=path, args=ARGS)
+        b = pw.chromium.launch(executable_path=path, args=list(browser_tools.ARGS))
         yield b
         b.close()
 
@@ -80,28 +46,12 @@ def browser():
 @pytest.fixture(scope="module")
 def server(browser, tmp_path_factory):
     """`servotwin app --port N` in a process of its own, as a user starts it."""
-    port = free_port()
     log = tmp_path_factory.mktemp("app") / "server.log"
-    with open(log, "w") as out:
-        proc = subprocess.Popen([sys.executable, "-m", "servotwin.cli", "app", "--port",
-                                 str(port)], stdout=out, stderr=subprocess.STDOUT)
-    url = f"http://localhost:{port}/"
-    deadline = time.monotonic() + START_TIMEOUT
     try:
-        while True:
-            if proc.poll() is not None:
-                pytest.fail(f"servotwin app exited with {proc.returncode}: {log.read_text()}")
-            try:
-                urllib.request.urlopen(url, timeout=30).close()
-                break
-            except OSError:
-                if time.monotonic() > deadline:
-                    pytest.fail(f"servotwin app did not answer in {START_TIMEOUT:g} s")
-                time.sleep(0.5)
-        yield url
-    finally:
-        proc.terminate()
-        proc.wait(timeout=30)
+        with browser_tools.served(log=log) as url:
+            yield url
+    except RuntimeError as exc:
+        pytest.fail(f"{exc}: {log.read_text()}")
 
 
 @pytest.fixture()
@@ -155,13 +105,9 @@ def test_the_page_loads_with_the_papers_servo(page):
 
 def test_moving_gap_updates_krel_zeta_and_the_plot(page, capsys):
     page.wait_for_function("() => window.Bokeh && Bokeh.documents.length > 0")
-    page.evaluate(PROBE)
-    before = page.evaluate(POSITION)
-    handle = page.locator(".st-slider .noUi-handle").first
-    handle.focus()
-    page.keyboard.press("ArrowRight")
-    page.wait_for_function("() => window.__st.drawn !== null")
-    latency = page.evaluate("() => window.__st.drawn - window.__st.down")
+    page.evaluate(browser_tools.PROBE)
+    before = page.evaluate(browser_tools.POSITION)
+    latency = browser_tools.slider_step(page)
     gap_text = field(page, "GAP").input_value()
     assert gap_text == "1.12e4"  # one step of 10**(1/20) up from 1e4 mA/m
     p = EHSA.default()
@@ -169,7 +115,7 @@ def test_moving_gap_updates_krel_zeta_and_the_plot(page, capsys):
     cass = p.CJ + p.GP / p.GQ * p.AJ**2  # eq. 8
     wait_text(page, "Krel", f"{krel:.6g} N/m")
     assert coef(page, "ζ") == f"{cass / (2 * math.sqrt(p.MJ * krel)):.4g}"
-    after = page.evaluate(POSITION)
+    after = page.evaluate(browser_tools.POSITION)
     assert after["t"] == before["t"]
     # a stiffer loop rises sooner: at 5 ms the surface is further along
     k = min(range(len(after["t"])), key=lambda i: abs(after["t"][i] - 5.0))

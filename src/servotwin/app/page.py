@@ -13,7 +13,7 @@ import math
 import numpy as np
 import panel as pn
 from bokeh.layouts import gridplot
-from bokeh.models import ColumnDataSource, Span
+from bokeh.models import ColumnDataSource
 from bokeh.plotting import figure
 
 from ..errors import ServotwinError
@@ -22,6 +22,7 @@ from .fields import number_text, text_of
 from .scenario import SCENARIO_LABELS
 from .traces import STYLES
 
+LIMIT_SIDES = ("limit_hi", "limit_lo")  # the columns of a signal's limit lines
 SLIDER_STEPS = 20  # per decade side: 10**(1/20) = 1.122 a step
 CSS = """
 .st-error {color: #b00020; font-size: 12px; margin: 0 0 4px 0;}
@@ -69,7 +70,6 @@ class Page:
                                    sizing_mode="stretch_width")
         self.plots = pn.pane.Bokeh(sizing_mode="stretch_width")
         self.sources = {}
-        self.spans = {}
         self.analyses = self._analyses()
         self._rebuild()
 
@@ -151,7 +151,7 @@ class Page:
 
     def _build_plots(self):
         traces = self.ex.traces()
-        self.sources, self.spans, figures = {}, {}, []
+        self.sources, figures = {}, []
         shared = None
         for k, panel in enumerate(traces.panels):
             big = k == 0
@@ -159,21 +159,21 @@ class Page:
             fig = figure(height=230 if big else 130, sizing_mode="stretch_width",
                          tools="pan,box_zoom,wheel_zoom,reset,save", **linked)
             shared = shared or fig.x_range
-            fig.yaxis.axis_label = f"{panel.name} [{panel.unit}]" if not big else "mm"
+            fig.yaxis.axis_label = f"{panel.name} [{panel.unit}]"
             source = ColumnDataSource(_columns(traces.t, panel), name=f"st-source-{panel.name}")
             for j, label in enumerate(panel.lines):
                 colour, dash, width = STYLES[panel.kinds[label]]
                 fig.line("t", f"y{j}", source=source, legend_label=label, color=colour,
                          line_dash=dash, line_width=width)
+            if panel.limit is not None:
+                for side in LIMIT_SIDES:
+                    fig.line("t", side, source=source, color="#b00020", line_dash="dashed",
+                             line_width=1)
             fig.legend.location = "bottom_right" if big else "top_right"
             fig.legend.label_text_font_size = "9pt"
             fig.legend.background_fill_alpha = 0.6
             fig.legend.padding = fig.legend.spacing = 1
-            spans = [Span(dimension="width", line_dash="dashed", line_color="#b00020",
-                          location=0.0, visible=False) for _ in (1, -1)]
-            for span in spans:
-                fig.add_layout(span)
-            self.sources[panel.name], self.spans[panel.name] = source, spans
+            self.sources[panel.name] = source
             figures.append(fig)
         figures[-1].xaxis.axis_label = "t [ms]"
         self.plots.object = gridplot([[f] for f in figures], sizing_mode="stretch_width",
@@ -319,14 +319,11 @@ class Page:
             for panel in traces.panels:
                 source = self.sources[panel.name]
                 columns = _columns(traces.t, panel)
-                if np.array_equal(source.data["t"], traces.t):
+                if np.array_equal(source.data["t"], columns["t"]):
                     del columns["t"]  # the same time grid: send the curves only
                     source.data.update(columns)
                 else:
                     source.data = columns
-                for span, sign in zip(self.spans[panel.name], (1, -1)):
-                    span.visible = panel.limit is not None
-                    span.location = sign * panel.limit if panel.limit is not None else 0.0
             self.coefficients.object = _coefficients_html(ex.coefficients())
             self.checks.object = _checks_html(ex.checks(), ex.notes())
             idle = ex.idle()
@@ -362,8 +359,13 @@ class Page:
 
 
 def _columns(t, panel):
-    data = {"t": t}
-    data.update({f"y{j}": y for j, y in enumerate(panel.lines.values())})
+    """The plot's columns, in float32: half the bytes to send, and more digits than a
+    screen shows."""
+    data = {"t": t.astype(np.float32)}
+    data.update({f"y{j}": y.astype(np.float32) for j, y in enumerate(panel.lines.values())})
+    if panel.limit is not None:
+        for side, level in zip(LIMIT_SIDES, panel.limit_lines()):
+            data[side] = np.full(len(t), np.nan if level is None else level, np.float32)
     return data
 
 
@@ -372,8 +374,9 @@ def _label(name, doc, width):
 
 
 def _error_pane(name):
+    # under the field's input, not under its name
     return pn.pane.HTML("", css_classes=["st-error", f"st-error-{name}"], visible=False,
-                        sizing_mode="stretch_width", stylesheets=[CSS], margin=(0, 5))
+                        sizing_mode="stretch_width", stylesheets=[CSS], margin=(0, 5, 0, 80))
 
 
 def _remark(error, idle):
@@ -394,7 +397,10 @@ def _download(label, callback, css, filename="download"):
 
 
 def _coefficients_html(rows):
-    body = "".join(f"<tr><th>{k}</th><td data-coef='{k}'>{v}</td></tr>" for k, v in rows)
+    def cell(k, v):
+        bad = ' class="st-bad"' if k == "limits reached" and v != "none" else ""
+        return f"<td data-coef='{k}'{bad}>{v}</td>"
+    body = "".join(f"<tr><th>{k}</th>{cell(k, v)}</tr>" for k, v in rows)
     return f"<style>{CSS}</style><table>{body}</table>"
 
 

@@ -3,16 +3,20 @@ time in ms, thinned to at most MAX_POINTS samples (every n-th: the run itself ke
 every step; the CSV download has them all).
 
 Panels: the position (command, full model, equivalent), the error (of each, and their
-difference), then the full model's internal signals, each with its limit where finite.
+difference), then the full model's internal signals, each with its limit where finite
+(drawn on the side the signal comes near).
 """
 
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from ..metrics import LIMIT_OF
 from ..plots import SHOWN, SHOWN_CHANNEL
 
 MAX_POINTS = 1000
+NEAR = 0.5  # a limit is drawn once the signal reaches this share of it
 INTERNAL = {"ehsa": ("Cor", "XS", "PJ", "DXJ"), "ema": ("U", "I", "wM", "DXJ")}
 
 
@@ -33,6 +37,16 @@ class Panel:
     lines: dict
     kinds: dict
     limit: float | None = None
+
+    def limit_lines(self):
+        """(upper, lower): +limit and -limit where the signal comes within NEAR of that
+        side (so the plot's range takes them in), None elsewhere."""
+        if self.limit is None:
+            return None, None
+        y = next(iter(self.lines.values()))
+        upper = self.limit if np.max(y) >= NEAR * self.limit else None
+        lower = -self.limit if np.min(y) <= -NEAR * self.limit else None
+        return upper, lower
 
 
 @dataclass(frozen=True, eq=False)
