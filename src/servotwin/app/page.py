@@ -169,12 +169,17 @@ class Page:
                 for side in LIMIT_SIDES:
                     fig.line("t", side, source=source, color="#b00020", line_dash="dashed",
                              line_width=1)
-            fig.legend.location = "bottom_right" if big else "top_right"
-            fig.legend.label_text_font_size = "9pt"
-            fig.legend.background_fill_alpha = 0.6
-            fig.legend.padding = fig.legend.spacing = 1
+            if len(panel.lines) > 1:
+                fig.legend.location = "bottom_right" if big else "top_right"
+                fig.legend.label_text_font_size = "9pt"
+                fig.legend.background_fill_alpha = 0.6
+                fig.legend.padding = fig.legend.spacing = 1
+            else:  # the axis names the one signal; a legend would cost a redraw's text
+                fig.legend.visible = False
             self.sources[panel.name] = source
             figures.append(fig)
+        for fig in figures[:-1]:  # one time axis, at the bottom, for the shared range
+            fig.xaxis.major_label_text_font_size = "0pt"
         figures[-1].xaxis.axis_label = "t [ms]"
         self.plots.object = gridplot([[f] for f in figures], sizing_mode="stretch_width",
                                      merge_tools=True, toolbar_location="right")

@@ -15,7 +15,7 @@ import numpy as np
 from ..metrics import LIMIT_OF
 from ..plots import SHOWN, SHOWN_CHANNEL
 
-MAX_POINTS = 1000
+MAX_POINTS = 600
 NEAR = 0.5  # a limit is drawn once the signal reaches this share of it
 INTERNAL = {"ehsa": ("Cor", "XS", "PJ", "DXJ"), "ema": ("U", "I", "wM", "DXJ")}
 
