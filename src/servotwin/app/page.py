@@ -380,7 +380,7 @@ def _label(name, doc, width):
 
 def _error_pane(name):
     # under the field's input, not under its name
-    return pn.pane.HTML("", css_classes=["st-error", f"st-error-{name}"], visible=False,
+    return pn.pane.HTML("", css_classes=["st-remark", f"st-error-{name}"], visible=False,
                         sizing_mode="stretch_width", stylesheets=[CSS], margin=(0, 5, 0, 80))
 
 
