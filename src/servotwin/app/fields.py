@@ -115,5 +115,6 @@ def value_of(cls, name, text):
 # pint takes milliseconds to read an amount: a slider's texts are read once each.
 @functools.lru_cache(maxsize=4096)
 def si(name, text, unit):
-    """`text` in the SI `unit`, as the library reads it (its UnitError if it cannot)."""
-    return to_si(name, text, unit)
+    """`text` in the SI `unit`, as the library reads it (its UnitError if it cannot).
+    Infinities pass: the parameter set checks the range, where inf turns a limit off."""
+    return to_si(name, text, unit, finite=False)
