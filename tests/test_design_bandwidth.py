@@ -124,5 +124,9 @@ def test_cli_bandwidth_with_overshoot_on_the_aileron(capsys, tmp_path):
                  "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["bandwidth"]["full"] == pytest.approx(2 * math.pi * 5, rel=1e-3)
+    assert main(["design", "ehsa", "--params", str(path), "--bandwidth", "5Hz"]) == 0
+    gap = next(line for line in capsys.readouterr().out.splitlines() if line.startswith("GAP"))
+    assert gap.endswith(" mA/m")  # the display unit, and the value in it
+    assert float(gap.split()[2]) == pytest.approx(out["GAP"] * 1e3, rel=1e-5)
     assert out["margins"]["phase_margin_deg"] > 45
     assert out["unreachable"] == []

@@ -8,7 +8,7 @@ import math
 from .cli import PLOT_FORMATS, _add_params, _count, _seconds, load_params
 from .errors import ParameterError
 from .files import check_output, json_text
-from .units import to_si
+from .units import from_si, to_si
 
 
 def _list(text):
@@ -152,7 +152,8 @@ def cmd_design(args):
         print(json_text(d.to_dict()))
         return
     for name, value in d.gains.items():
-        print(f"{name} = {value:.6g} {d.params.spec(name).display}")
+        spec = d.params.spec(name)
+        print(f"{name} = {from_si(value, spec.unit, spec.display):.6g} {spec.display}")
     bw, mg = d.bandwidth, d.margins
     target = f"target {_hz(bw['target'])}, " if bw["target"] else ""
     print(f"equivalent: wn = {d.equivalent.wn:.6g} rad/s, zeta = {d.equivalent.zeta:.4g}\n"
