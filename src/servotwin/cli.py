@@ -263,8 +263,12 @@ def _with_slips(args, message):
 
 
 def input_paths(args):
-    """The files a command reads: --params, a record, the tables of csv: signals."""
-    paths = [getattr(args, name, None) for name in ("params", "record")]
+    """The files a command reads: --params, --calibration, its records, the tables of
+    csv: signals."""
+    paths = []
+    for name in ("params", "calibration", "datasheet", "record", "records"):
+        given = getattr(args, name, None)
+        paths += given if isinstance(given, list) else [given]
     for option in ("command", "load"):
         spec = getattr(args, option, None)
         if isinstance(spec, str):
