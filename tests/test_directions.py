@@ -165,12 +165,19 @@ def test_ema_is_odd_through_its_limits(name):
     assert np.min(down["XJ"]) == pytest.approx(-p.XJM, rel=1e-12)
 
 
-def test_a_load_either_way_backdrives_through_the_pressure_limit():
-    # PSR·AJ = 40 kN: a 50 kN load of either sign beats the actuator.
-    _, down = _odd(st.EHSA.default(), load="50 kN", t_end=0.02)
+def test_a_load_either_way_backdrives_through_the_valve_resistance():
+    # PSR·AJ = 40 kN: a 50 kN load of either sign beats the actuator. The spool rests on
+    # its stop against the load; the supply bounds the valve's source at PSR, and the
+    # surface is driven back through the valve's resistance GP/GQ: the force balance
+    # AJ·(PSR + (GP/GQ)·AJ·v) + CJ·v = FR gives the back-drive rate v and PJ beyond PSR.
+    p = st.EHSA.default()
+    up, down = _odd(p, load="50 kN", t_end=0.02)
     assert "pressure" in down.limits_reached
-    assert np.min(down["PJ"]) == -st.EHSA.default().PSR
-    assert down["XJ"][-1] > 1e-3 and down["DXJ"][-1] > 0
+    rate = (50e3 - p.AJ * p.PSR) / (p.GP / p.GQ * p.AJ ** 2 + p.CJ)
+    assert down["DXJ"][-1] == pytest.approx(rate, rel=1e-6)
+    assert up["DXJ"][-1] == pytest.approx(-rate, rel=1e-6)
+    assert down["PJ"][-1] == pytest.approx(-(p.PSR + p.GP / p.GQ * p.AJ * rate), rel=1e-6)
+    assert down["XJ"][-1] > 1e-3 and up["XJ"][-1] < -1e-3
 
 
 @pytest.mark.parametrize("model", ["ehsa", "ema"])
