@@ -12,9 +12,12 @@ import numpy as np
 import pytest
 
 import servotwin as st
+from servotwin import signals
 from servotwin.batch import simulate_batch
 from servotwin.metrics import of_result, step_metrics
+from servotwin.models import ehsa, ema
 from servotwin.monitor import Monitor
+from servotwin.simulate import inputs
 
 STIFF = st.EHSA.default().replace(GAP="1e5 mA/m", Kaer="2e8 N/m")
 STIFF_EMA = st.EMA.default().replace(GAP="6.25e5 V/m", Kaer="2e8 N/m")
@@ -303,3 +306,39 @@ def test_cusum_forgets_an_offset_that_reverses(path):
     state = mon.detector()
     assert state["cusum_high"] == 0.0
     assert state["cusum_low"] == pytest.approx(3.0, rel=1e-9)
+
+
+# ---- the kernels carry every state across segments (faults.py runs them so) ---------
+
+@pytest.mark.parametrize("model", ["ehsa", "ema"])
+def test_a_run_in_two_segments_is_the_run_in_one(model):
+    module = ehsa if model == "ehsa" else ema
+    base = st.EHSA.default() if model == "ehsa" else st.EMA.default().replace(KT=5e7, L=2e-5)
+    p = base.replace(compressible=True, CLK=2e-12, valve_order=2, WSV=2e4) \
+        if model == "ehsa" else base
+    n, m = 2000, 700
+    t = np.arange(n + 1) * 1e-5
+    ur, um, ul = inputs(signals.sine("0.3mm", "50Hz"), signals.step("-3kN", 0.004), t)
+    P = p.to_array()
+    width = len(module.CHANNELS)
+
+    def run(x0, a, b):
+        out = np.empty((b - a + 1, width))
+        module.run(P, x0, 1e-5, ur[a:b + 1], um[a:b], ul[a:b + 1], 1, out,
+                   np.zeros(len(module.LIMITS), dtype=np.int64))
+        return out
+
+    whole = run(module.initial_state(p).astype(float), 0, n)
+    x0 = module.initial_state(p).astype(float)
+    first = run(x0, 0, m)
+    second = run(x0, m, n)  # x0 now holds the state at step m
+    assert np.array_equal(first, whole[:m + 1])
+    assert np.array_equal(second, whole[m:])
+
+
+def test_no_static_friction_never_sticks():
+    # FSJ = FDJ = 0: nothing holds the surface, so no step counts as sticking, even at rest
+    # with no active force (Karnopp's band is entered at v = 0).
+    for law in ("karnopp", "borello"):
+        p = st.EHSA.default().replace(friction=law, FSJ=0.0, FDJ=0.0, DV=1e-4)
+        assert st.simulate(p, t_end=0.005).limits["sticking"] == 0.0

@@ -125,6 +125,14 @@ MUTANTS = [
      'command.rate(t[-1:], left=True)',
      'command.rate(t[-1:], left=False)',
      'tests/test_metric_laws.py'),
+    ('ehsa run starts XJ from the pressure state', 'src/servotwin/models/ehsa.py',
+     'x0[0], x0[1], x0[2], x0[3], x0[4]\n    borello',
+     'x0[0], x0[1], x0[2], x0[2], x0[4]\n    borello',
+     'tests/test_directions.py -k segments'),
+    ('ehsa counts sticking with no static friction', 'src/servotwin/models/ehsa.py',
+     'if K[K_FSJ] > 0.0 and (stuck',
+     'if K[K_FSJ] > -1.0 and (stuck',
+     'tests/test_directions.py -k never_sticks'),
 ]
 
 
