@@ -12,21 +12,22 @@ from servotwin.metrics import of_result, step_metrics
 from servotwin.results import Result
 
 T0 = 0.5  # [s] the records below start here, not at 0
-# A piecewise-linear record sampled every 0.25 s, its kinks on samples: falling from 2 at
-# T0 to 0 at T0 + 1, dipping to -0.5 at T0 + 1.25, back up through -0.2 at T0 + 2 and
-# -0.02 at T0 + 2.25 to 0 at T0 + 2.5, then still.
-T = T0 + np.arange(13) * 0.25
-X = np.interp(T - T0, [0.0, 1.0, 1.25, 2.0, 2.25, 2.5, 3.0],
-              [2.0, 0.0, -0.5, -0.2, -0.02, 0.0, 0.0])
+# A piecewise-linear record on an uneven grid, its kinks on samples: falling from 2 at T0
+# to 1.5 at T0 + 0.5 and on to 0 at T0 + 1, dipping to -0.5 at T0 + 1.25, back up through
+# -0.2 at T0 + 2 and -0.02 at T0 + 2.25 to 0 at T0 + 2.5, then still.
+T = T0 + np.array([0.0, 0.1, 0.3, 0.5, 0.6, 0.85, 1.0, 1.25, 1.5, 2.0, 2.25, 2.5, 3.0])
+X = np.interp(T - T0, [0.0, 0.5, 1.0, 1.25, 2.0, 2.25, 2.5, 3.0],
+              [2.0, 1.5, 0.0, -0.5, -0.2, -0.02, 0.0, 0.0])
 
 
 def test_step_metrics_are_exact_between_samples_of_a_linear_record():
-    # u = (x - 2)/(-2) = t - T0 on the fall: 10 % at T0 + 0.1 and 90 % at T0 + 0.9, both
-    # between samples. |u - 1| = |x|/2 enters the 5 % band (|x| = 0.1) and the 2 % band
+    # u = (x - 2)/(-2): 0.5·(t - T0) to 0.25 at T0 + 0.5, then 1.5 per second to 1: 10 %
+    # at T0 + 0.2 and 90 % at T0 + 0.5 + 0.65/1.5, each between samples of a different
+    # spacing. |u - 1| = |x|/2 enters the 5 % band (|x| = 0.1) and the 2 % band
     # (|x| = 0.04) on the segment from -0.2 to -0.02, at T0 + 2 + 0.25·0.1/0.18 and
     # T0 + 2 + 0.25·0.16/0.18, timed from the record's start; the dip overshoots by 25 %.
     m = step_metrics(T, X)
-    assert m["rise_time"] == pytest.approx(0.8, rel=1e-12)
+    assert m["rise_time"] == pytest.approx(0.5 + 0.65 / 1.5 - 0.2, rel=1e-12)
     assert m["settling_time_2"] == pytest.approx(2.0 + 0.25 * 0.16 / 0.18, rel=1e-12)
     assert m["settling_time_5"] == pytest.approx(2.0 + 0.25 * 0.1 / 0.18, rel=1e-12)
     assert m["overshoot"] == pytest.approx(0.25, rel=1e-12)
@@ -105,14 +106,44 @@ def test_the_slope_is_the_rate_arriving_at_the_last_sample():
     assert m["ramp_lag_time"] == pytest.approx(p.Cass / p.Krel, rel=0.01)
 
 
+def _record(t, y, x, F=None):
+    n = len(t)
+    return Result("msd", st.MSD(), np.asarray(t, float),
+                  {"y": np.asarray(y, float), "F": np.zeros(n) if F is None else F,
+                   "x": np.asarray(x, float), "v": np.zeros(n)},
+                  {"y": "m", "F": "N", "x": "m", "v": "m/s"})
+
+
 def test_a_two_sample_record_is_read_as_a_step():
-    t = np.array([0.0, 1e-3])
-    r = Result("msd", st.MSD(), t, {"y": np.array([1e-3, 2e-3]), "F": np.zeros(2),
-                                    "x": np.array([0.0, 1e-3]), "v": np.zeros(2)},
-               {"y": "m", "F": "N", "x": "m", "v": "m/s"})
-    m = of_result(r)
+    m = of_result(_record([0.0, 1e-3], [1e-3, 2e-3], [0.0, 1e-3]))
     assert math.isnan(m["ramp_lag"])
     assert m["steady_state_error"] == pytest.approx(1e-3)
+
+
+def test_a_three_sample_ramp_is_a_ramp():
+    m = of_result(_record([0.0, 1e-3, 2e-3], [0.0, 1e-4, 2e-4], [0.0, 0.5e-4, 1.5e-4]))
+    assert m["ramp_lag"] == pytest.approx(0.5e-4, rel=1e-12)
+    assert m["ramp_lag_time"] == pytest.approx(0.5e-4 / 0.1, rel=1e-9)
+
+
+def test_step_metrics_start_at_the_first_sample_with_an_input():
+    # the command steps at sample 2; the position jumps to 0.5 at sample 3, peaks at 1.2
+    t = np.arange(8) * 1e-3
+    x = [0.0, 0.0, 0.0, 0.5, 1.2, 1.0, 1.0, 1.0]
+    m = of_result(_record(t, [0.0, 0.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0], x))
+    assert m["overshoot"] == pytest.approx(0.2, rel=1e-12)
+    assert m["settling_time_5"] == pytest.approx(2.75e-3, rel=1e-9)  # from t = 2 ms
+    # no input at all (a free response): measured from the first sample
+    free = of_result(_record(t, np.zeros(8), [0.0, 0.5, 1.2, 1.0, 1.0, 1.0, 1.0, 1.0]))
+    assert free["overshoot"] == pytest.approx(0.2, rel=1e-12)
+
+
+def test_a_ramp_slow_against_its_run_is_still_a_ramp():
+    # a millionth of the command's range over the run is motion, not roundoff
+    t = np.arange(5001) * 1e-5
+    y = 1e-3 + 1e-9 * t / t[-1]
+    m = of_result(_record(t, y, y - 1e-9))
+    assert m["ramp_lag"] == pytest.approx(1e-9, rel=1e-3)
 
 
 def test_a_limit_switched_off_is_never_used():

@@ -133,6 +133,18 @@ MUTANTS = [
      'if K[K_FSJ] > 0.0 and (stuck',
      'if K[K_FSJ] > -1.0 and (stuck',
      'tests/test_directions.py -k never_sticks'),
+    ('metrics slope guard over one step, not the run', 'src/servotwin/metrics.py',
+     '/ (t[-1] - t[0])',
+     '/ (t[+1] - t[0])',
+     'tests/test_metric_laws.py'),
+    ('metrics crossing one interval late', 'src/servotwin/metrics.py',
+     'return float(t[k - 1] + (level - u[k - 1])',
+     'return float(t[k - 0] + (level - u[k - 1])',
+     'tests/test_metric_laws.py'),
+    ('metrics start one sample late', 'src/servotwin/metrics.py',
+     'return int(active[0]) if active.size else 0',
+     'return int(active[1]) if active.size else 0',
+     'tests/test_metric_laws.py'),
 ]
 
 
