@@ -194,3 +194,19 @@ def test_ema_follows_its_equations(name):
     assert close(r["I"], y[0], 1e-6)
     assert close(r["XM"], y[1], 1e-6)
     assert close(r["wM"], y[2] / p.TG, 1e-6)
+
+
+# ---- MSD ----------------------------------------------------------------------------
+
+@pytest.mark.parametrize("amp", [9e-4, -9e-4])
+@pytest.mark.parametrize("p", [st.MSD(), st.MSD(Krel=5e8, Kass=2e8),
+                               st.MSD(Krel=5e7, Crel=4e4, Cass=1e5)], ids=["step", "stiff", "Crel"])
+def test_msd_velocity_is_the_closed_form(p, amp):
+    # v(t) = sum over the roots r of amp·(Crel·r + Krel)/(M·(r - other))·e^(rt): the
+    # derivative of the step response, jumping at t = 0 to the kick Crel·amp/M.
+    r = st.simulate(p, st.step(amp), t_end=0.02, dt=1e-5)
+    r1, r2 = np.roots([p.M, p.Cass + p.Crel, p.Kass + p.Krel]).astype(complex)
+    v = sum(amp * (p.Crel * a + p.Krel) / (p.M * (a - b)) * np.exp(a * r.t)
+            for a, b in ((r1, r2), (r2, r1))).real
+    assert np.max(np.abs(r["v"] - v)) <= 1e-9 * np.max(np.abs(v))
+    assert r["v"][0] == pytest.approx(p.Crel * amp / p.M, abs=1e-15)

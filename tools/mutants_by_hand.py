@@ -145,6 +145,10 @@ MUTANTS = [
      'return int(active[0]) if active.size else 0',
      'return int(active[1]) if active.size else 0',
      'tests/test_metric_laws.py'),
+    ('msd velocity written one row early', 'src/servotwin/models/msd.py',
+     '        out[k + 1, 1] = v',
+     '        out[k + 0, 1] = v',
+     'tests/test_terms.py -k velocity'),
 ]
 
 
