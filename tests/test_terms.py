@@ -210,3 +210,13 @@ def test_msd_velocity_is_the_closed_form(p, amp):
             for a, b in ((r1, r2), (r2, r1))).real
     assert np.max(np.abs(r["v"] - v)) <= 1e-9 * np.max(np.abs(v))
     assert r["v"][0] == pytest.approx(p.Crel * amp / p.M, abs=1e-15)
+
+
+def test_msd_kick_only_for_a_wall_that_jumps():
+    # A table holds its first value before t = 0: the wall has always been at 1 mm, so
+    # nothing jumps and v(0) = 0; its response is the step's without the kick's share.
+    p = st.MSD(Krel=5e7, Crel=4e4, Cass=1e5)
+    held = st.simulate(p, st.table([0.0, 0.02], [1e-3, 1e-3]), t_end=0.02, dt=1e-5)
+    assert held["v"][0] == 0.0
+    jump = st.simulate(p, st.step(1e-3), t_end=0.02, dt=1e-5)
+    assert jump["v"][0] == pytest.approx(p.Crel * 1e-3 / p.M, rel=1e-12)

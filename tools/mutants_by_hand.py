@@ -149,6 +149,10 @@ MUTANTS = [
      '        out[k + 1, 1] = v',
      '        out[k + 0, 1] = v',
      'tests/test_terms.py -k velocity'),
+    ('msd initial kick from the rate, not the wall', 'src/servotwin/models/msd.py',
+     'kick * (u_right[0, 0] - u_left[0, 0])',
+     'kick * (u_right[0, 0] - u_left[0, 1])',
+     'tests/test_terms.py -k kick'),
 ]
 
 
