@@ -342,3 +342,15 @@ def test_no_static_friction_never_sticks():
     for law in ("karnopp", "borello"):
         p = st.EHSA.default().replace(friction=law, FSJ=0.0, FDJ=0.0, DV=1e-4)
         assert st.simulate(p, t_end=0.005).limits["sticking"] == 0.0
+
+
+@pytest.mark.parametrize("sign", [1.0, -1.0])
+@pytest.mark.parametrize("model", ["ehsa", "ema"])
+def test_static_friction_alone_holds_a_small_load(model, sign):
+    # FSJ > 0 with no dynamic friction (FDJ = 0) still holds a load below FSJ, either way
+    p = (st.EHSA if model == "ehsa" else st.EMA).default().replace(FSJ=500.0, FDJ=0.0,
+                                                                   GAP=0.0)
+    r = st.simulate(p, load=st.step(sign * 400.0), t_end=0.01)
+    assert np.all(r["XJ"] == 0.0)
+    r = st.simulate(p, load=st.step(sign * 600.0), t_end=0.01)
+    assert sign * r["XJ"][-1] < 0.0

@@ -153,6 +153,10 @@ MUTANTS = [
      'kick * (u_right[0, 0] - u_left[0, 0])',
      'kick * (u_right[0, 0] - u_left[0, 1])',
      'tests/test_terms.py -k kick'),
+    ('ema four-case friction only with both FSJ and FDJ', 'src/servotwin/models/ema.py',
+     '(P[FSJ] > 0.0 or P[FDJ] > 0.0)',
+     '(P[FSJ] > 0.0 and P[FDJ] > 0.0)',
+     'tests/test_directions.py -k alone'),
 ]
 
 
