@@ -220,3 +220,9 @@ def test_msd_kick_only_for_a_wall_that_jumps():
     assert held["v"][0] == 0.0
     jump = st.simulate(p, st.step(1e-3), t_end=0.02, dt=1e-5)
     assert jump["v"][0] == pytest.approx(p.Crel * 1e-3 / p.M, rel=1e-12)
+
+
+def test_the_stiffness_note_gives_the_papers_residual_error():
+    # Kass/(Kass + Krel) of the command stays as error: 2e8/7e8 = 28.6 % (DESIGN §3)
+    eq = st.equivalent(EHSA.replace(GAP="1e5 mA/m", Kaer="2e8 N/m"))
+    assert any("residual error of 28.6% of the command" in note for note in eq.notes)

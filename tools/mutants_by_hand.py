@@ -157,6 +157,10 @@ MUTANTS = [
      '(P[FSJ] > 0.0 or P[FDJ] > 0.0)',
      '(P[FSJ] > 0.0 and P[FDJ] > 0.0)',
      'tests/test_directions.py -k alone'),
+    ("equivalence note's residual error ratio/(1 - ratio)", 'src/servotwin/equivalence.py',
+     '{ratio / (1 + ratio):.1%}',
+     '{ratio / (1 - ratio):.1%}',
+     'tests/test_terms.py -k stiffness_note'),
 ]
 
 
