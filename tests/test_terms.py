@@ -194,3 +194,35 @@ def test_ema_follows_its_equations(name):
     assert close(r["I"], y[0], 1e-6)
     assert close(r["XM"], y[1], 1e-6)
     assert close(r["wM"], y[2] / p.TG, 1e-6)
+
+
+# ---- MSD ----------------------------------------------------------------------------
+
+@pytest.mark.parametrize("amp", [9e-4, -9e-4])
+@pytest.mark.parametrize("p", [st.MSD(), st.MSD(Krel=5e8, Kass=2e8),
+                               st.MSD(Krel=5e7, Crel=4e4, Cass=1e5)], ids=["step", "stiff", "Crel"])
+def test_msd_velocity_is_the_closed_form(p, amp):
+    # v(t) = sum over the roots r of amp·(Crel·r + Krel)/(M·(r - other))·e^(rt): the
+    # derivative of the step response, jumping at t = 0 to the kick Crel·amp/M.
+    r = st.simulate(p, st.step(amp), t_end=0.02, dt=1e-5)
+    r1, r2 = np.roots([p.M, p.Cass + p.Crel, p.Kass + p.Krel]).astype(complex)
+    v = sum(amp * (p.Crel * a + p.Krel) / (p.M * (a - b)) * np.exp(a * r.t)
+            for a, b in ((r1, r2), (r2, r1))).real
+    assert np.max(np.abs(r["v"] - v)) <= 1e-9 * np.max(np.abs(v))
+    assert r["v"][0] == pytest.approx(p.Crel * amp / p.M, abs=1e-15)
+
+
+def test_msd_kick_only_for_a_wall_that_jumps():
+    # A table holds its first value before t = 0: the wall has always been at 1 mm, so
+    # nothing jumps and v(0) = 0; its response is the step's without the kick's share.
+    p = st.MSD(Krel=5e7, Crel=4e4, Cass=1e5)
+    held = st.simulate(p, st.table([0.0, 0.02], [1e-3, 1e-3]), t_end=0.02, dt=1e-5)
+    assert held["v"][0] == 0.0
+    jump = st.simulate(p, st.step(1e-3), t_end=0.02, dt=1e-5)
+    assert jump["v"][0] == pytest.approx(p.Crel * 1e-3 / p.M, rel=1e-12)
+
+
+def test_the_stiffness_note_gives_the_papers_residual_error():
+    # Kass/(Kass + Krel) of the command stays as error: 2e8/7e8 = 28.6 % (DESIGN §3)
+    eq = st.equivalent(EHSA.replace(GAP="1e5 mA/m", Kaer="2e8 N/m"))
+    assert any("residual error of 28.6% of the command" in note for note in eq.notes)
