@@ -18,7 +18,7 @@ import time
 from servotwin import EHSA, EMA, equivalent
 from servotwin.cli import main as cli
 from servotwin.equivalence import crossover
-from servotwin.evaluate import CALIBRATION_SEED, nominal_runs
+from servotwin.evaluate import CALIBRATION_SEED, PAPER, evaluate, nominal_runs
 
 EXAMPLES = os.path.join(os.path.dirname(__file__), "..", "..", "..", "shared", "examples")
 if not os.path.isdir(EXAMPLES):
@@ -65,8 +65,16 @@ def main():
     ap.add_argument("--trials", type=int, default=20)
     ap.add_argument("--runs", type=int, default=100)
     ap.add_argument("--load", action="store_true")
+    ap.add_argument("--paper-harness", action="store_true",
+                    help="the harness the paper's servo had (evaluate.PAPER: 2 ms ramps "
+                         "every 10-40 ms), to set the monitor against today's on it")
     args = ap.parse_args()
     p = actuator(args.actuator)
+    if args.paper_harness:
+        ev = evaluate(p, nominal=args.runs, trials=args.trials, size=PAPER,
+                      isolation_trials=args.isolation_trials)
+        print(ev.markdown())
+        return
     folder = os.path.join(args.out, args.actuator + ("_loaded" if args.load else ""))
     os.makedirs(os.path.join(folder, "records"), exist_ok=True)
     params = os.path.join(folder, "params.toml")

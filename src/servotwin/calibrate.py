@@ -55,6 +55,7 @@ MARGIN = 1.5  # the bound is widened by this for commands the records did not ho
 POLE_RATIO = 6.0  # the model-error filter's second pole, in crossovers (the first: 1)
 DECAY_TIMES = (1.0, 2.0, 4.0)  # decay times of the activity tried, in 1/crossover
 SMOOTH_TIME = 0.02  # of 1/crossover: the window that takes the noise off the residual
+MIN_SMOOTH = 8  # samples, at least: the noise left in the bound is then sigma/sqrt(8)
 MIN_LOOP_TIMES = 20.0  # records shorter in all than this many 1/crossover are too short
 MIN_MOVE = 50.0  # the command must move by this many noise sigmas (and 1e-3 of stroke)
 LIMIT_SHARE = 0.95  # of a limit: a record reaching it has left the equivalent's region
@@ -343,7 +344,7 @@ def _noise(residuals):
 def _fit_bound(records, residuals, dt, wc, sigma):
     """(bound0, bound_v, bound_j, decay_time) of the least mean bound over the decay
     times tried."""
-    width = max(1, round(SMOOTH_TIME / wc / dt))
+    width = max(MIN_SMOOTH, round(SMOOTH_TIME / wc / dt))
     kernel = np.ones(width) / width
     smooth = np.concatenate([np.abs(np.convolve(r, kernel, mode="same")) for r in residuals])
     stride = max(1, len(smooth) // 200_000)  # enough rows for the LP, not all of a long set

@@ -127,12 +127,12 @@ def nominal_runs(params, count, t_end=None, seed=0, noise=NOISE, loaded=False, s
 
 
 def calibration_for(params, false_alarm_rate=1e-4, runs=CALIBRATION_RUNS, t_end=None,
-                    loaded=False):
+                    loaded=False, size=None):
     """A calibration (servotwin.calibrate) of `params` from `runs` nominal runs."""
     from .calibrate import calibrate
 
-    return calibrate(nominal_runs(params, runs, t_end, CALIBRATION_SEED, loaded=loaded),
-                     params, false_alarm_rate)
+    return calibrate(nominal_runs(params, runs, t_end, CALIBRATION_SEED, loaded=loaded,
+                                  size=size), params, false_alarm_rate)
 
 
 def calibrated_monitor(params, false_alarm_rate=1e-4, runs=CALIBRATION_RUNS, t_end=None,
@@ -207,7 +207,7 @@ def detect(monitor, record, onset):
 
 
 def evaluate(params, nominal=100, seed=0, names=None, trials=1, with_isolation=True,
-             loaded=False, calibration=None, isolation_trials=None,
+             loaded=False, calibration=None, isolation_trials=None, size=None,
              progress=lambda items: items):
     """Run the whole evaluation on the full-model set `params`: `nominal` nominal runs
     for the false alarms, `trials` faulty runs (each its own random command and noise)
@@ -217,9 +217,10 @@ def evaluate(params, nominal=100, seed=0, names=None, trials=1, with_isolation=T
     detected runs (default all). calibration: a servotwin.calibrate.Calibration to
     monitor with (default: one from CALIBRATION_RUNS nominal runs).
     loaded: every run also has a random external load (random_load), known to the
-    monitor; without one a leak shows only in transients (it needs a pressure to leak)."""
-    size = sizing(params)
-    cal = calibration or calibration_for(params, loaded=loaded)
+    monitor; without one a leak shows only in transients (it needs a pressure to leak).
+    size: another Sizing (e.g. PAPER, the harness the paper's servo had)."""
+    size = size or sizing(params)
+    cal = calibration or calibration_for(params, loaded=loaded, size=size)
     mon = cal.monitor(DT * EVERY)
     records = nominal_runs(params, nominal, size.t_nominal, seed, loaded=loaded, size=size)
     alarms = false_alarms(mon, records)
