@@ -297,7 +297,6 @@ def diagnose(fit, nominal, significance=3.0):
 EXPLAINED = 0.5  # a fault must remove at least this share of the nominal misfit
 AMBIGUOUS = 0.01  # faults whose shares differ by less than this are not told apart
 SEARCH = 20.0  # severities are searched up to this many times the documented default
-JAM_ONSETS = 8  # instants from alarm - lead to the alarm tried as a jam's onset
 
 
 def isolate(record, nominal, alarm_time, sigma, dt=1e-5, lead=0.005, candidates=None):
@@ -305,7 +304,7 @@ def isolate(record, nominal, alarm_time, sigma, dt=1e-5, lead=0.005, candidates=
 
     Each candidate fault of the model is put in as a step at `alarm_time - lead` and
     at `alarm_time` (a sudden fault fires the alarm at once, a growing one later; a jam
-    at JAM_ONSETS instants between) and
+    at every instant between that the fault model can start it at) and
     its severity fitted (bounded scalar search) to the measured XJ from
     `alarm_time - lead` on, the full model in the loop. The candidate that removes the
     largest share of the nominal model's misfit, if at least EXPLAINED, is named; the
@@ -334,9 +333,10 @@ def isolate(record, nominal, alarm_time, sigma, dt=1e-5, lead=0.005, candidates=
             continue
         # The model runs on the record's time from its first sample: onsets shift by t0.
         # A jam has no severity to fit but freezes the spool where it was at its onset,
-        # so its onset is searched on JAM_ONSETS instants instead of two.
-        starts = np.linspace(onset, max(float(alarm_time), onset),
-                             JAM_ONSETS if name == "spool_jam" else 2)
+        # so its onset is searched on every instant the model can start it at (the
+        # fault runs change parameters on a grid of faults.SEGMENT) instead of two.
+        starts = _jam_onsets(onset, float(alarm_time), t0) if name == "spool_jam" else \
+            np.array([onset, max(float(alarm_time), onset)])
         fits = [_fit_severity(fault.at(onset=start - t0, law="step", duration=0.0), misfit)
                 for start in starts]
         severity, rest = min(fits, key=lambda f: f[1])
@@ -347,6 +347,16 @@ def isolate(record, nominal, alarm_time, sigma, dt=1e-5, lead=0.005, candidates=
         return "|".join(sorted(group)), scores
     rms = math.sqrt(base / max(int(window.sum()), 1))
     return ("sensor_noise" if rms > 2.0 * sigma else None), scores
+
+
+def _jam_onsets(onset, alarm_time, t0):
+    """The instants of the faults.SEGMENT grid (from the record's start t0) from `onset`
+    to the alarm."""
+    from .faults import SEGMENT
+
+    first = math.ceil((onset - t0) / SEGMENT - 1e-9)
+    last = math.floor((max(alarm_time, onset) - t0) / SEGMENT + 1e-9)
+    return t0 + SEGMENT * np.arange(first, max(last, first) + 1)
 
 
 def _fit_severity(fault, misfit):
