@@ -18,7 +18,7 @@ from .params import EHSA, EMA, MSD
 from .results import Result
 from .signals import chirp, ramp, sine, step, table
 from .simulate import simulate
-from .stepsize import StepSizeWarning
+from .stepsize import StepSizeWarning, UnstableLoopWarning
 
 # Heavier tools (xarray, python-control, dask) load on first use, so that `import
 # servotwin` and a single simulation start fast.
@@ -53,6 +53,7 @@ __all__ = [
     "SignalError",
     "StepSizeError",
     "StepSizeWarning",
+    "UnstableLoopWarning",
     "UnitError",
     "analyse_frequency",
     "chirp",

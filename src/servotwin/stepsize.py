@@ -1,9 +1,13 @@
 """The step-size guard of the fixed-step (Runge-Kutta 4) kernels.
 
-The fastest modes are the eigenvalues of the model linearised about rest. A step for
-which the RK4 amplification |R(h·λ)| exceeds 1 on any mode is unstable: refused. A step
-with h·|λ| above ACCURATE is stable but loses accuracy on that mode: a warning, with
-the step that would be accurate.
+The fastest modes are the eigenvalues of the model linearised about rest. The guard
+judges the integrator, not the servo: a step is unstable when RK4 cannot follow a mode
+as fast as one of them, i.e. when its amplification |R(h·λ)| exceeds 1 on a decaying
+mode or on the decaying mirror -|Re λ| + i·Im λ of a growing one: refused. A servo whose
+linear loop grows (Re λ > 0) is simulated; it gets an UnstableLoopWarning saying its
+response is the motion its limits bound (a limit cycle), not a settling one. A step
+with h·|λ| above ACCURATE is stable but loses accuracy on that mode: a warning, with the
+step that would be accurate.
 """
 
 import warnings
@@ -17,6 +21,10 @@ ACCURATE = 0.5  # h·|λ| up to which RK4's error on a mode stays below ~1e-3 pe
 
 class StepSizeWarning(UserWarning):
     """The time step is stable but coarse for the model's fastest mode."""
+
+
+class UnstableLoopWarning(UserWarning):
+    """The servo's loop linearised at rest is unstable: only its limits bound the motion."""
 
 
 def amplification(z):
@@ -44,14 +52,25 @@ def check(eigenvalues, dt, model):
     if fastest == 0.0:
         return fastest
     suggested = ACCURATE / fastest
+    # A growing mode is judged by its decaying mirror: RK4 follows exp(λt) as well as
+    # it follows exp(-|Re λ|t + i Im λ t), and needs no more than that.
+    judged = np.where(lam.real > 0.0, -lam.real + 1j * lam.imag, lam)
     with np.errstate(over="ignore", invalid="ignore"):
-        amp = np.abs(amplification(dt * lam))
+        amp = np.abs(amplification(dt * judged))
     # not (<=): an amplification that overflows to NaN (TSV = 1e-300 s) is unstable too.
     if not np.all(amp <= 1.0 + 1e-12):
         raise StepSizeError(
             f"dt = {dt:g} s is unstable for the {model} model: its fastest mode is "
             f"{fastest:.4g} rad/s; use dt <= {suggested:.3g} s"
         )
+    growing = lam[lam.real > 1e-9 * fastest]
+    if growing.size:
+        worst = growing[np.argmax(growing.real)]
+        warnings.warn(
+            f"the {model} loop linearised at rest is unstable (a mode grows at "
+            f"{worst.real:.4g} 1/s, {abs(worst.imag) / (2 * np.pi):.4g} Hz): the run shows the "
+            "motion its limits bound (a limit cycle), not a settling response",
+            UnstableLoopWarning, stacklevel=3)
     if dt * fastest > ACCURATE:
         warnings.warn(
             f"dt = {dt:g} s is coarse for the {model} model's fastest mode "

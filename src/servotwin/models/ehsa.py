@@ -138,7 +138,7 @@ def _linear_pressure(xs, pstar, DXJ, K):
     passes PSR, PJ is the pressure with the source limited to PSR if that stays above
     PSR, else PSR. The opposite side is not limited (no supply pushes there)."""
     s = sign(xs)
-    if s * pstar <= K[K_PSR]:
+    if not s * pstar > K[K_PSR]:  # (not >: a P* that overflows goes on, to be caught)
         return pstar
     above = clip(K[K_PX] * xs, K[K_PSR]) - K[K_PV] * DXJ
     return above if s * above >= K[K_PSR] else s * K[K_PSR]
@@ -227,6 +227,7 @@ def run(P, x0, h, u_right, u_mid, u_left, stride, out, counts):
     n = u_mid.shape[0]
     row = 0
     for k in range(n):
+        XS, VS, PJ, DXJ = kick(XS, VS, PJ, DXJ, u_right[k, 0] - u_left[k, 0], K)
         XS, VS, PJ, XJ1, DXJ1, r1, stuck = step(XS, VS, PJ, XJ, DXJ, u_right, u_mid,
                                                  u_left, k, h, K, borello)
         if k == row * stride:  # no division per step
@@ -246,6 +247,27 @@ def run(P, x0, h, u_right, u_mid, u_left, stride, out, counts):
 def _rates_at(x, u, K, stuck, fdir):
     """`_rates` of the state and input tuples, as `rk4` calls it."""
     return _rates(x[0], x[1], x[2], x[3], x[4], u[0], u[1], u[2], K, stuck, fdir)
+
+
+@njit(cache=True, inline="always")
+def kick(XS, VS, PJ, DXJ, jump, K):
+    """The states just after a jump `jump` [m] of the command: the derivative term
+    GAD·dErr/dt carries the impulse GAD·jump [A·s] (as the mass-spring-damper's damper
+    Crel does), which moves the first integrator it reaches: the spool (XS or VS), or
+    with an instant valve PJ (compressible) or DXJ. A finite CorM passes none of it, nor,
+    with an instant valve, a finite XSM or PSR."""
+    if jump == 0.0 or K[K_GAD] == 0.0 or K[K_CORM] != math.inf:
+        return XS, VS, PJ, DXJ
+    m = K[K_TARGET] * K[K_GAD] * jump  # impulse of the spool's target [m·s]
+    if K[K_ORDER] == SECOND_ORDER and K[K_WSV] != math.inf:
+        return XS, VS + K[K_W2] * m, PJ, DXJ
+    if K[K_ORDER] != SECOND_ORDER and K[K_TSV] > 0.0:
+        return clip(XS + m * K[K_ITSV], K[K_XSM]), VS, PJ, DXJ
+    if K[K_XSM] != math.inf or K[K_PSR] != math.inf:  # an instant spool's impulse: clipped
+        return XS, VS, PJ, DXJ
+    if K[K_COMPRESSIBLE] == 1.0:
+        return XS, VS, PJ + K[K_CAP] * K[K_GQ] * m, DXJ
+    return XS, VS, PJ, DXJ + K[K_AJ] * K[K_PX] * m * K[K_IMJ]
 
 
 @njit(cache=True, inline="always")

@@ -24,6 +24,7 @@ def one(r, P, X0, G, h, u_right, u_mid, u_left, stride, traj, final, counts, met
     XS, VS, PJ, XJ, DXJ = X0[r, 0], X0[r, 1], X0[r, 2], X0[r, 3], X0[r, 4]
     row, rows, n = 0, traj.shape[1], um.shape[0]
     for k in range(n):
+        XS, VS, PJ, DXJ = ehsa.kick(XS, VS, PJ, DXJ, ur[k, 0] - ul[k, 0], K)
         XS, VS, PJ, XJ1, DXJ1, r1, stuck = ehsa.step(XS, VS, PJ, XJ, DXJ, ur, um, ul, k, h,
                                                      K, borello)
         if row < rows and k == row * stride:  # no division per step

@@ -28,7 +28,8 @@ Inputs:
     ComC [m] position command, dComC [m/s] its rate, FR [N] external load
     (positive FR opposes positive XJ)
 Outputs (one row per sample):
-    ComC [m], Err [m] = ComC - XJ, U [V] drive voltage, I [A] motor current,
+    ComC [m], Err [m] = ComC - XJ, U [V] motor terminal voltage (R*I + L*dI/dt + KE*wM:
+    the drive's voltage, or less while the current limit holds I), I [A] motor current,
     wM [rad/s] motor speed, XM [m], XJ [m], DXJ [m/s], FR [N]
 
 Each step is a classical Runge-Kutta 4 step with the nonlinearities inside it, as in
@@ -48,7 +49,7 @@ from .components import backlash, clip, end_stop, gate, halt, karnopp, sign
 from .rk4 import rk4
 
 CHANNELS = (("ComC", "m", "position command"), ("Err", "m", "position error ComC - XJ"),
-            ("U", "V", "drive voltage"), ("I", "A", "motor current"),
+            ("U", "V", "motor terminal voltage"), ("I", "A", "motor current"),
             ("wM", "rad/s", "motor speed"), ("XM", "m", "rotor position at the output"),
             ("XJ", "m", "surface position"), ("DXJ", "m/s", "surface rate"),
             ("FR", "N", "external load"))
@@ -91,8 +92,8 @@ def coefficients(P):
 
 @njit(cache=True, inline="always")
 def _drive(I, uc, wm, P, C):
-    """(U before its limit, U, I before its limit, I, dI/dt) for the demand `uc` [V] at
-    motor speed `wm` [rad/s]. Both laws are evaluated and one is picked: a branch
+    """(U before its limit, the terminal voltage U, I before its limit, I, dI/dt) for the
+    demand `uc` [V] at motor speed `wm` [rad/s]. Both laws are evaluated and one is picked: a branch
     between them costs more than the few operations of the other."""
     emf = P[KE] * wm
     a = uc * C[C_GAIN]  # drive voltage at zero current [V]
@@ -102,14 +103,18 @@ def _drive(I, uc, wm, P, C):
     u0_raw = a - P[KI] * i0
     u0 = clip(u0_raw, P[VSAT])
     i0 = i0 if u0 == u0_raw else (u0 - emf) * C[C_IR]
+    i0_lim = clip(i0, P[ISAT])
     # L > 0: L dI/dt = U - R*I - emf, |I| <= ISAT as a saturating integrator.
     i = clip(I, P[ISAT])
     u_raw = a - P[KI] * i
     u = clip(u_raw, P[VSAT])
-    dI = gate(i, (u - P[R] * i - emf) * C[C_IL], P[ISAT])
+    free = (u - P[R] * i - emf) * C[C_IL]
+    dI = gate(i, free, P[ISAT])
+    # What reaches the motor's terminals: the drive's voltage while the current follows
+    # it, R*I + KE*wM while the current limit holds I (the drive then gives no more).
     if P[L] == 0.0:
-        return u0_raw, u0, i0, clip(i0, P[ISAT]), 0.0
-    return u_raw, u, I, i, dI
+        return u0_raw, u0 if i0_lim == i0 else P[R] * i0_lim + emf, i0, i0_lim, 0.0
+    return u_raw, u if dI == free else P[R] * i + emf, I, i, dI
 
 
 @njit(cache=True)
@@ -186,6 +191,7 @@ def run(P, x0, h, u_right, u_mid, u_left, stride, out, counts):
     n = u_mid.shape[0]
     row = 0
     for k in range(n):
+        I, VM, DXJ = kick(I, VM, DXJ, u_right[k, 0] - u_left[k, 0], P, C)
         I1, XM1, VM1, XJ1, DXJ1, r1, stuck = step(I, XM, VM, XJ, DXJ, u_right,
                                                   u_mid, u_left, k, h, P, C, borello)
         if k == row * stride:  # no division per step
@@ -206,6 +212,26 @@ def run(P, x0, h, u_right, u_mid, u_left, stride, out, counts):
 def _rates_at(x, u, PC, stuck, fdir):
     """`_rates` of the state and input tuples, `PC` = (P, C), as `rk4` calls it."""
     return _rates(x[0], x[1], x[2], x[3], x[4], u[0], u[1], u[2], PC[0], PC[1], stuck, fdir)
+
+
+@njit(cache=True, inline="always")
+def kick(I, VM, DXJ, jump, P, C):
+    """The states just after a jump `jump` [m] of the command: the derivative term
+    GAD·dErr/dt carries the impulse GAD·jump [V·s] (as the mass-spring-damper's damper
+    Crel does) into the drive, which moves the first integrator it reaches: the current
+    (L > 0) or, with L = 0, the motion. A finite VSAT passes none of it, nor, with L = 0,
+    a finite ISAT."""
+    if jump == 0.0 or P[GAD] == 0.0 or P[VSAT] != math.inf:
+        return I, VM, DXJ
+    volts = C[C_GAIN] * P[GAD] * jump  # the drive's impulse at zero current [V·s]
+    if P[L] > 0.0:
+        return clip(I + volts * C[C_IL], P[ISAT]), VM, DXJ
+    if P[ISAT] != math.inf:
+        return I, VM, DXJ
+    push = C[C_FORCE] * volts * C[C_IRKI]  # the motor's force impulse at the output [N·s]
+    if P[KT] == math.inf:
+        return I, VM + push * C[C_IMASS], DXJ + push * C[C_IMASS]
+    return I, VM + push * C[C_IROTOR], DXJ
 
 
 @njit(cache=True, inline="always")

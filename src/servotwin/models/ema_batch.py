@@ -18,6 +18,7 @@ def one(r, P, X0, G, h, u_right, u_mid, u_left, stride, traj, final, counts, met
     I, XM, VM, XJ, DXJ = X0[r, 0], X0[r, 1], X0[r, 2], X0[r, 3], X0[r, 4]
     row, rows, n = 0, traj.shape[1], um.shape[0]
     for k in range(n):
+        I, VM, DXJ = ema.kick(I, VM, DXJ, ur[k, 0] - ul[k, 0], p, C)
         I, XM1, VM1, XJ1, DXJ1, r1, stuck = ema.step(I, XM, VM, XJ, DXJ, ur, um, ul, k, h,
                                                      p, C, borello)
         if row < rows and k == row * stride:  # no division per step
