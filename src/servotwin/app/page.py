@@ -9,6 +9,7 @@ with units as the parameter files do, a bare number in the unit shown beside it.
 import asyncio
 import io
 import math
+from html import escape
 
 import numpy as np
 import panel as pn
@@ -115,7 +116,6 @@ class Page:
 
     def _build_scenario(self):
         rows = []
-        self.scenario_errors = {}
         for name, label in SCENARIO_LABELS.items():
             box = pn.widgets.TextInput(value=self.ex.texts[name], width=200,
                                        css_classes=[f"st-field-{name}"])
@@ -261,7 +261,7 @@ class Page:
         try:
             objects = await asyncio.get_running_loop().run_in_executor(None, view)
         except ServotwinError as exc:
-            objects = [pn.pane.HTML(f"<p class='st-error'>{exc}</p>")]
+            objects = [pn.pane.HTML(f"<p class='st-error'>{esc(exc)}</p>")]
         finally:
             button.loading = False
         out.objects = objects
@@ -270,7 +270,7 @@ class Page:
         m = self.ex.validity(self.map_x.value, self.map_y.value, self.map_n.value)
         image = explorer_module.png(m.plot())
         csv = m.to_pandas().to_csv(index=False, float_format="%.10g")
-        text = "<br>".join(m.boundary(t) for t in (0.01, 0.05))
+        text = "<br>".join(esc(m.boundary(t)) for t in (0.01, 0.05))
         return [pn.pane.HTML(f"<p>{text}</p>", sizing_mode="stretch_width"),
                 pn.pane.PNG(image, width=640),
                 pn.Row(_download("map PNG", lambda: io.BytesIO(image), "st-download-map",
@@ -343,8 +343,8 @@ class Page:
                 "last values the library accepted" if refused else
                 f"<span class='st-ok'>{ex.model.upper()}</span> run of "
                 f"{len(ex.comparison.full.t) - 1} steps; scenario "
-                f"<code>{ex.scenario.command or 'no command'}</code>"
-                f"{' + load <code>' + ex.scenario.load + '</code>' if ex.scenario.load else ''}")
+                f"<code>{esc(ex.scenario.command or 'no command')}</code>"
+                f"{' + load <code>' + esc(ex.scenario.load) + '</code>' if ex.scenario.load else ''}")
 
     # downloads ------------------------------------------------------------------------
     def _params_file(self):
@@ -363,6 +363,11 @@ class Page:
         self.downloads[k].filename = filename
 
 
+def esc(text):
+    """Library text (a message, a spec) as HTML text: 'dt <= 1e-5 s' stays text."""
+    return escape(str(text), quote=True)
+
+
 def _columns(t, panel):
     """The plot's columns, in float32: half the bytes to send, and more digits than a
     screen shows."""
@@ -375,7 +380,7 @@ def _columns(t, panel):
 
 
 def _label(name, doc, width):
-    return pn.pane.HTML(f"<b title='{doc}'>{name}</b>", width=width, margin=(12, 4, 0, 5))
+    return pn.pane.HTML(f"<b title='{esc(doc)}'>{name}</b>", width=width, margin=(12, 4, 0, 5))
 
 
 def _error_pane(name):
@@ -387,12 +392,12 @@ def _error_pane(name):
 def _remark(error, idle):
     """What the pane under a field says: the library's error, else why it is idle."""
     if error:
-        return f"<div class='st-error'>{error}</div>"
-    return f"<div class='st-idle'>{idle}</div>" if idle else ""
+        return f"<div class='st-error'>{esc(error)}</div>"
+    return f"<div class='st-idle'>{esc(idle)}</div>" if idle else ""
 
 
 def _show_error(pane, message):
-    pane.object = f"<div class='st-error'>{message}</div>" if message else ""
+    pane.object = f"<div class='st-error'>{esc(message)}</div>" if message else ""
     pane.visible = bool(message)
 
 
@@ -404,7 +409,7 @@ def _download(label, callback, css, filename="download"):
 def _coefficients_html(rows):
     def cell(k, v):
         bad = ' class="st-bad"' if k == "limits reached" and v != "none" else ""
-        return f"<td data-coef='{k}'{bad}>{v}</td>"
+        return f"<td data-coef='{k}'{bad}>{esc(v)}</td>"
     body = "".join(f"<tr><th>{k}</th>{cell(k, v)}</tr>" for k, v in rows)
     return f"<style>{CSS}</style><table>{body}</table>"
 
@@ -413,8 +418,8 @@ def _checks_html(checks, notes):
     marks = {True: "<span class='st-ok'>✓</span>", False: "<span class='st-bad'>✗</span>",
              None: "·"}
     body = "".join(f"<tr data-check='{c.name}'><td>{marks[c.ok]}</td><td><b>{c.name}</b></td>"
-                   f"<td>{c.value}</td><td>{c.words}</td></tr>" for c in checks)
-    listed = "".join(f"<li>{n}</li>" for n in notes)
+                   f"<td>{esc(c.value)}</td><td>{esc(c.words)}</td></tr>" for c in checks)
+    listed = "".join(f"<li>{esc(n)}</li>" for n in notes)
     notes_html = f"<p><b>notes</b></p><ul class='st-notes'>{listed}</ul>" if notes else \
         "<p class='st-notes'>no notes: the library sees nothing that breaks the equivalence " \
         "on this run</p>"
