@@ -21,8 +21,6 @@ from servotwin.equivalence import linear_step
 from servotwin.errors import InputFileError, ParameterError
 from servotwin.freqresp import HALF_POWER_DB
 
-EXAMPLES = "/work/shared/examples"
-
 
 def _cli_error(capsys, argv):
     """The one line the command line prints for bad input, without its prefix."""
@@ -32,13 +30,29 @@ def _cli_error(capsys, argv):
     return line.removeprefix("servotwin: error: ")
 
 
-def _example(name):
-    import os
+def _sheet_table(model):
+    """The shipped example datasheet of `model` (an aileron actuator) as a dict."""
+    import tomllib
 
-    path = os.path.join(EXAMPLES, name)
-    if not os.path.exists(path):
-        pytest.skip(f"{path} is not here (shared examples)")
-    return path
+    from servotwin.params.datasheet import example
+
+    return tomllib.loads(example(model).read_text())
+
+
+def _first_order_linear_ehsa():
+    """The aileron EHSA with a first-order valve (-45 deg at 60 Hz), the paper's linear
+    valve law and the secant pressure gain PSR/XSM."""
+    sheet = _sheet_table("ehsa")
+    del sheet["servovalve"]["frequency_90"], sheet["servovalve"]["damping"]
+    sheet["servovalve"]["frequency_45"] = "60 Hz"
+    p = EHSA.from_datasheet(sheet)
+    return p.replace(valve_law="linear", GP=p.PSR / p.XSM)
+
+
+ACTUATORS = {"ehsa": EHSA.default, "ema": EMA.default,
+             "ehsa datasheet": lambda: EHSA.from_datasheet(_sheet_table("ehsa")),
+             "ema datasheet": lambda: EMA.from_datasheet(_sheet_table("ema")),
+             "ehsa first order, linear law": _first_order_linear_ehsa}
 
 
 # fields ------------------------------------------------------------------------------
@@ -150,11 +164,9 @@ def test_the_default_scenario_is_the_papers_step_case_for_its_ehsa():
     assert (s.command, s.load, s.t_end, s.dt) == ("step:0.9mm", "", "0.05 s", "auto")
 
 
-@pytest.mark.parametrize("source", ["ehsa", "ema", "aileron.toml", "aileron_ema.toml",
-                                    "aileron_nullgain.toml"])
+@pytest.mark.parametrize("source", list(ACTUATORS))
 def test_the_sized_scenario_settles_and_stays_linear(source):
-    p = {"ehsa": EHSA.default(), "ema": EMA.default()}.get(source)
-    p = p if p is not None else read_params(_example(source))
+    p = ACTUATORS[source]()
     s = scenario.sized(p)
     step = float(s.command.removeprefix("step:").removesuffix("mm")) * 1e-3
     assert 0.5 * 0.9 * linear_step(p) < step <= 0.9 * min(linear_step(p), p.XJM)
@@ -241,13 +253,16 @@ def test_a_slow_valve_and_a_stiff_load_fail_their_checks():
 
 
 def test_a_compressible_servo_has_its_hydraulic_mode_checked():
-    ex = Explorer(read_params(_example("aileron.toml")))
+    ex = Explorer(ACTUATORS["ehsa datasheet"]())
     rows = {c.name: c for c in ex.checks()}
     p = ex.params
-    wh = math.sqrt(2 * p.BE * p.AJ**2 / (p.VJ * p.MJ))
+    assert p.compressible
+    wh = math.sqrt(2 * p.BE * p.AJ**2 / (p.VJ * p.MJ))  # the oil springs of both chambers
+    m = ex.comparison.eq.msd
     assert rows["hydraulic_wn"].value == f"{wh:.4g} rad/s"
-    assert rows["hydraulic_wn"].ok is True
+    assert rows["hydraulic_wn"].ok is (wh >= 10 * m.Krel / m.Cass)
     assert rows["lag"].value.startswith("2 ZSV/WSV")
+    assert rows["lag"].value == f"2 ZSV/WSV = {2 * p.ZSV / p.WSV * 1e3:.4g} ms"
 
 
 def test_an_unknown_check_is_shown_plainly():
@@ -321,13 +336,15 @@ def test_a_bad_upload_is_refused_and_the_set_kept(data, kind, words):
     assert ex.params is before
 
 
-def test_an_example_actuator_uploads_whole():
-    path = _example("aileron_nullgain.toml")
+def test_an_example_actuator_uploads_whole(tmp_path):
+    want = ACTUATORS["ehsa datasheet"]()
+    path = tmp_path / "aileron.toml"
+    path.write_text(want.to_toml())
     ex = Explorer()
-    with open(path, "rb") as fh:
-        ex.upload_params("aileron_nullgain.toml", fh.read())
-    assert ex.params == EHSA.read(path)
+    ex.upload_params("aileron.toml", path.read_bytes())
+    assert ex.params == want == EHSA.read(path)
     assert ex.params.valve_order == 2 and ex.texts["valve_order"] == "2"
+    assert ex.texts["valve_law"] == "orifice"
 
 
 def test_a_datasheet_of_no_known_model_is_refused():
