@@ -27,14 +27,18 @@ def _close():
     plt.close("all")
 
 
-def test_result_figure_has_one_panel_per_unit_with_each_channel_in_its_unit():
+def test_result_figure_shows_each_channel_in_its_unit_on_a_panel_of_that_unit():
     r = st.simulate(st.EHSA.default(), "step:-0.9mm", "step:2kN@0.02")
     fig = r.plot()
     axes = fig.axes
-    units = list(dict.fromkeys(r.units[name] for name in r.channels))
-    assert [ax.get_ylabel() for ax in axes] == [SHOWN[u][1] for u in units]
     assert axes[-1].get_xlabel() == "t [ms]"
-    assert fig._suptitle.get_text() == "EHSA response"
+    assert fig._suptitle.get_text().startswith("EHSA response")
+    units = []
+    for ax in axes:
+        names, _, shown = ax.get_ylabel().rpartition(" [")
+        (unit,) = {u for u, (_, text) in SHOWN.items() if text + "]" == shown}
+        assert names.split(", ") == list(_lines(ax))  # the label names what is drawn
+        units.append(unit)
     plotted = {}
     for ax, unit in zip(axes, units):
         factor = SHOWN[unit][0]
@@ -53,7 +57,7 @@ def test_ema_result_figure_shows_the_motor_current_in_amperes():
     r = st.simulate(st.EMA.default(), "step:0.9mm", t_end=0.01)
     fig = r.plot(channels=["I", "U", "XJ"])
     labels = [ax.get_ylabel() for ax in fig.axes]
-    assert labels == ["A", "V", "mm"]
+    assert labels == ["I [A]", "U [V]", "XJ [mm]"]
     current = _lines(fig.axes[0])["I"]
     assert np.allclose(current.get_ydata(), r["I"], rtol=1e-12, atol=0)
 
@@ -69,10 +73,11 @@ def test_comparison_figure_plots_both_models_and_the_command():
     assert np.allclose(top["XJ (EHSA full)"].get_ydata(), cmp.full["XJ"] * 1e3, rtol=1e-12)
     assert np.allclose(top["x (equivalent MSD)"].get_ydata(), cmp.equivalent["x"] * 1e3,
                        rtol=1e-12)
-    assert fig.axes[0].get_ylabel() == "mm"
+    assert fig.axes[0].get_ylabel() == "position [mm]"
     assert f"{cmp.max_rel_diff:.2%}" in fig.axes[0].get_title()
-    assert [ax.get_ylabel() for ax in fig.axes[1:]] == ["Err [mm]", "XS [mm]", "DXJ [mm/s]"]
-    rate = _lines(fig.axes[3])
+    assert [ax.get_ylabel() for ax in fig.axes[1:]] == ["Err [mm]", "Cor [mA]", "XS [mm]",
+                                                        "PJ [MPa]", "DXJ [mm/s]"]
+    rate = _lines(fig.axes[-1])
     assert np.allclose(rate["v (MSD)"].get_ydata(), cmp.equivalent["v"] * 1e3, rtol=1e-12)
     assert fig.axes[-1].get_xlabel() == "t [ms]"
 
