@@ -24,7 +24,9 @@ def karnopp(active, velocity, FSJ, FDJ, DV):
     """Karnopp friction force: inside the velocity band |v| < DV it balances the active
     force up to FSJ (sticking); outside it is the Coulomb force FDJ against v."""
     if abs(velocity) < DV:
-        return clip(active, FSJ)
+        if abs(active) <= FSJ:
+            return active
+        return FDJ if active > 0.0 else -FDJ
     return FDJ if velocity > 0.0 else -FDJ
 
 
@@ -73,3 +75,11 @@ def halt(v, direction):
     """The four-case algorithm after a step that moved in `direction`: a rate `v` that
     changed sign within the step means the surface stopped."""
     return 0.0 if direction != 0.0 and v * direction < 0.0 else v
+
+
+@njit(cache=True, inline="always")
+def hold(v, active, FSJ, DV):
+    """Karnopp's law after a step: a surface inside the band |v| < DV whose active force
+    static friction holds (|active| <= FSJ) sticks; its residual rate is lost, so that
+    a stick phase holds the surface still instead of letting it creep at up to DV."""
+    return 0.0 if FSJ > 0.0 and abs(v) < DV and abs(active) <= FSJ else v

@@ -26,7 +26,7 @@ import numpy as np
 from numba import njit
 
 from ..params.ehsa import EHSA
-from .components import clip, end_stop, gate, halt, karnopp, sign
+from .components import clip, end_stop, gate, halt, hold, karnopp, sign
 from .rk4 import rk4
 
 CHANNELS = (("ComC", "m", "position command"), ("Err", "m", "position error ComC - XJ"),
@@ -284,6 +284,8 @@ def step(XS, VS, PJ, XJ, DXJ, u_right, u_mid, u_left, k, h, K, borello):
     XJ, DXJ = end_stop(XJ, DXJ, K[K_XJM])
     if borello:
         DXJ = halt(DXJ, fdir)
+    elif K[K_FRICTION] == KARNOPP:
+        DXJ = hold(DXJ, r1[10], K[K_FSJ], K[K_DV])
     return XS, VS, PJ, XJ, DXJ, r1, stuck
 
 

@@ -45,7 +45,7 @@ import numpy as np
 from numba import njit
 
 from ..params.ema import EMA
-from .components import backlash, clip, end_stop, gate, halt, karnopp, sign
+from .components import backlash, clip, end_stop, gate, halt, hold, karnopp, sign
 from .rk4 import rk4
 
 CHANNELS = (("ComC", "m", "position command"), ("Err", "m", "position error ComC - XJ"),
@@ -246,6 +246,8 @@ def step(I, XM, VM, XJ, DXJ, u_right, u_mid, u_left, k, h, P, C, borello):
     XJ, DXJ = end_stop(XJ, DXJ, P[XJM])
     if borello:
         DXJ = halt(DXJ, fdir)
+    elif P[FRICTION] == KARNOPP:
+        DXJ = hold(DXJ, r1[9], P[FSJ], P[DV])
     if P[KT] == math.inf:
         XM, VM = XJ, DXJ  # rigid: the rotor is where the surface is
     return I, XM, VM, XJ, DXJ, r1, stuck

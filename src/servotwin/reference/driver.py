@@ -25,10 +25,35 @@ def check_friction_law(p):
 
 
 def friction(p, active, DXJ):
-    """Karnopp friction force [N] on the surface for the active force `active`."""
+    """Karnopp friction force [N] on the surface for the active force `active`: inside
+    the band |DXJ| < DV it holds an active force up to FSJ; a larger one breaks the
+    surface away against dynamic friction FDJ; outside the band, Coulomb's FDJ."""
     if p.FSJ == 0 and p.FDJ == 0:
         return 0.0
-    return clip(active, p.FSJ) if abs(DXJ) < p.DV else np.sign(DXJ) * p.FDJ
+    if abs(DXJ) < p.DV:
+        return active if abs(active) <= p.FSJ else np.sign(active) * p.FDJ
+    return np.sign(DXJ) * p.FDJ
+
+
+class StickBand:
+    """Karnopp's stick: a surface rate (`scale` times state `index`) that enters the
+    band |v| < DV while static friction holds the active force (`active(t, y)`) is
+    lost, so that the surface stands still through the stick phase. An event of
+    `integrate`."""
+
+    terminal = True
+    direction = -1.0
+
+    def __init__(self, p, index, active, scale=1.0):
+        self.p, self.index, self.active, self.scale = p, index, active, scale
+
+    def __call__(self, t, y):
+        return abs(self.scale * y[self.index]) - self.p.DV
+
+    def apply(self, t, y):
+        if abs(self.active(t, y)) <= self.p.FSJ:
+            y[self.index] = 0.0
+        return y
 
 
 def scenario(command, load, t_eval, t_end):
@@ -39,7 +64,7 @@ def scenario(command, load, t_eval, t_end):
     return command, load, t_eval
 
 
-def integrate(rates, y0, t_eval, rtol, atol, method, stops=()):
+def integrate(rates, y0, t_eval, rtol, atol, method, stops=(), jumps=()):
     """The states on `t_eval` [one row per state] from solve_ivp, from rest at t = 0.
 
     `stops` are ideal stops (state index, limit, index of its rate, push): a solve that
@@ -48,14 +73,15 @@ def integrate(rates, y0, t_eval, rtol, atol, method, stops=()):
     of a state resting on it: while it is positive the state is held there (the rates
     hold it; the stop's event, which would fire at once, is off) and the hold ends when
     it falls through zero. A state pushed into a stop without a `push` (a constrained
-    phase of a stop that models impacts only) is refused.
+    phase of a stop that models impacts only) is refused. `jumps` are events with an
+    `apply(t, y)` that gives the states after them (StickBand).
     """
     y, t0, t1 = np.array(y0, dtype=float), 0.0, float(t_eval[-1])
     out = np.zeros((len(y), len(t_eval)))
     held = None  # the stop a state rests on, pushed into it
     while True:
         events = [_event(index, limit) if k != held else _release(push)
-                  for k, (index, limit, _, push) in enumerate(stops)]
+                  for k, (index, limit, _, push) in enumerate(stops)] + list(jumps)
         sol = solve_ivp(rates, (t0, t1), y, method=method, rtol=rtol, atol=atol,
                         events=events or None, dense_output=True)
         if not sol.success:
@@ -70,6 +96,9 @@ def integrate(rates, y0, t_eval, rtol, atol, method, stops=()):
             return out
         hit = next(k for k, times in enumerate(sol.t_events) if len(times))
         y, t0 = sol.y_events[hit][0].copy(), float(sol.t_events[hit][0])
+        if hit >= len(stops):
+            y = jumps[hit - len(stops)].apply(t0, y)
+            continue
         if hit == held:  # released: the state leaves its stop
             held = None
             continue

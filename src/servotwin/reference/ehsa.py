@@ -12,7 +12,7 @@ a discrete decision rather than a rate.
 import numpy as np
 from scipy.optimize import brentq
 
-from .driver import check_friction_law, clip, friction, held, integrate, scenario
+from .driver import StickBand, check_friction_law, clip, friction, held, integrate, scenario
 
 
 class EHSARates:
@@ -118,6 +118,14 @@ class EHSARates:
         active = p.AJ * pj - p.CJ * DXJ - p.Kaer * XJ - fr
         return [dXS, dVS, dPJ, DXJ, (active - friction(p, active, DXJ)) / p.MJ]
 
+    def active(self, t, y):
+        """The active force [N] on the surface: what static friction must hold."""
+        p = self.p
+        XS, VS, PJ, XJ, DXJ = y
+        xs, _, _ = self.spool(XS, VS, p.GM / p.KSF * self.current(t, XJ, DXJ))
+        pj, _ = self.pressure(xs, PJ, DXJ)
+        return p.AJ * pj - p.CJ * DXJ - p.Kaer * XJ - self.load.value(np.array([t]))[0]
+
 
 def _stops(rates):
     """The ideal stops: (state index, limit, index of the rate to zero, the push into
@@ -140,5 +148,6 @@ def solve(p, command=None, load=None, t_eval=None, t_end=0.05, rtol=1e-10, metho
     """
     command, load, t_eval = scenario(command, load, t_eval, t_end)
     rates = EHSARates(p, command, load)
-    out = integrate(rates, np.zeros(5), t_eval, rtol, 1e-14, method, _stops(rates))
+    stick = [StickBand(p, 4, rates.active)] if p.FSJ > 0 else []
+    out = integrate(rates, np.zeros(5), t_eval, rtol, 1e-14, method, _stops(rates), stick)
     return t_eval, out[3], out[4]

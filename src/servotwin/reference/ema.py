@@ -21,7 +21,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from ..errors import ParameterError
-from .driver import check_friction_law, clip, friction, held, integrate, scenario
+from .driver import StickBand, check_friction_law, clip, friction, held, integrate, scenario
 
 
 class EMARates:
@@ -64,7 +64,9 @@ class EMARates:
         force = p.KT * (delta - np.sign(delta) * half) + p.CT * rate
         return max(force, 0.0) if delta > 0 else min(force, 0.0)
 
-    def __call__(self, t, y):
+    def forces(self, t, y):
+        """(dI/dt, motor torque [N·m], transmission force [N] or None when rigid, the
+        active force on the surface [N])."""
         p = self.p
         tt = np.array([t])
         comc, dcomc = self.command.value(tt)[0], self.command.rate(tt)[0]
@@ -75,11 +77,21 @@ class EMARates:
         i, dI = self.current(y[0], uc, wM)
         torque = p.GM * i - p.CM * wM
         if self.rigid:
-            active = torque / p.TG - p.CJ * DXJ - p.Kaer * XJ - fr  # at the surface [N]
+            return dI, torque, None, torque / p.TG - p.CJ * DXJ - p.Kaer * XJ - fr
+        ft = self.contact(p.TG * y[1] - XJ, p.TG * wM - DXJ)
+        return dI, torque, ft, ft - p.CJ * DXJ - p.Kaer * XJ - fr
+
+    def active(self, t, y):
+        return self.forces(t, y)[3]
+
+    def __call__(self, t, y):
+        p = self.p
+        dI, torque, ft, active = self.forces(t, y)
+        XJ, DXJ = self.surface(y)
+        wM = y[2]
+        if self.rigid:
             dwM = p.TG * (active - friction(p, active, DXJ)) / (p.JM + p.MJ * p.TG**2)
             return [dI, wM, dwM]
-        ft = self.contact(p.TG * y[1] - XJ, p.TG * wM - DXJ)
-        active = ft - p.CJ * DXJ - p.Kaer * XJ - fr
         return [dI, wM, (torque - p.TG * ft) / p.JM, DXJ,
                 (active - friction(p, active, DXJ)) / p.MJ]
 
@@ -90,7 +102,10 @@ def solve(p, command=None, load=None, t_eval=None, t_end=0.05, rtol=1e-10, metho
     rates = EMARates(p, command, load)
     # Absolute tolerances: I [A], thetaM [rad], wM [rad/s], XJ [m], DXJ [m/s].
     atol = np.array([1e-9, 1e-12, 1e-9, 1e-15, 1e-13])[:3 if rates.rigid else 5]
-    XJ, DXJ = rates.surface(integrate(rates, np.zeros(len(atol)), t_eval, rtol, atol, method))
+    stick = [StickBand(p, 2 if rates.rigid else 4, rates.active, p.TG if rates.rigid else 1.0)
+             ] if p.FSJ > 0 else []
+    XJ, DXJ = rates.surface(integrate(rates, np.zeros(len(atol)), t_eval, rtol, atol, method,
+                                      jumps=stick))
     if np.max(np.abs(XJ)) >= p.XJM:
         raise ParameterError(f"XJM = {p.XJM:g} m: the run reaches an end stop, which the "
                              "reference does not model")
