@@ -3,6 +3,7 @@
 import argparse
 import os
 import re
+import signal
 import sys
 import warnings
 
@@ -271,6 +272,19 @@ def _beyond_float(exc):
 
 
 def main(argv=None):
+    """The command line on `argv` (default sys.argv); returns the exit status. Called
+    with an explicit argv (from another program), an interrupt is passed on to it once
+    the outputs are cleaned up, as if main had not caught it."""
+    stopped = None
+    status = _main(argv)
+    if isinstance(status, interrupt.Interrupted):
+        stopped, status = status, status.status
+    if stopped is not None and argv is not None:
+        signal.raise_signal(stopped.signum)  # the caller's own handler, restored by now
+    return status
+
+
+def _main(argv):
     # Scoped, so that a program calling main() gets its own warning display back.
     with warnings.catch_warnings(), interrupt.handled():
         warnings.showwarning = _one_line_warnings
@@ -289,7 +303,7 @@ def main(argv=None):
         except interrupt.Interrupted as exc:
             # Every `finally` has run: temporaries are gone, folder outputs dropped.
             print(f"servotwin: interrupted ({exc}); no output was written", file=sys.stderr)
-            return exc.status
+            return exc
         except BrokenPipeError:
             # The reader (e.g. `| head`) has gone: stop quietly, as a Unix tool does.
             os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())

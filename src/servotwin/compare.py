@@ -4,11 +4,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import signals
+from . import memory, signals
 from .equivalence import equivalent
 from .errors import ResultError
 from .metrics import of_result
-from .simulate import DEFAULT_DT, DEFAULT_T_END, simulate
+from .simulate import DEFAULT_DT, DEFAULT_T_END, FULL_MODELS, every_of, grid, simulate
 
 
 @dataclass(eq=False)
@@ -80,9 +80,22 @@ def compare(params, command=None, load=None, t_end=DEFAULT_T_END, dt=DEFAULT_DT,
     command = signals.parse(command if command is not None else signals.Zero(), "command")
     load = signals.parse(load if load is not None else signals.Zero(), "load")
     eq = equivalent(params)
+    check_memory(params, t_end, dt, every)
     full = simulate(params, command, load, t_end, dt, every)
     msd = simulate(eq.msd, command, load, t_end, dt, every)
     return check_finite(Comparison(full, msd, eq, command))
+
+
+def check_memory(params, t_end, dt, every):
+    """Both runs are held at once, with their table: refuse them together, before the
+    first one is made, when they would not fit."""
+    n, _ = grid(t_end, dt)
+    every = every_of(every, n)
+    channels = len(FULL_MODELS[type(params)].CHANNELS) if type(params) in FULL_MODELS else 4
+    kept = n // every + 1
+    need = memory.estimate(n, kept, channels + 4 + 2) + memory.estimate(n, 0, 0)
+    memory.check(need, f"compare: two runs of {n} steps keeping every {every}",
+                 "raise dt, shorten t_end or keep fewer samples with every")
 
 
 def check_finite(cmp):
