@@ -180,7 +180,7 @@ def test_a_toml_array_nested_20000_deep_is_one_line(capsys, where):
 
 @pytest.mark.parametrize("argv, fragments", [
     (["simulate", "ehsa", "--t-end", "1e300", "--dt", "1e-300"], ["t_end/dt", "inf"]),
-    (["simulate", "ehsa", "--every", "99999999999999999999"], ["every", "<= 5000"]),
+    (["simulate", "ehsa", "--every", "99999999999999999999"], ["--every", "<= 1e+09"]),
     (["simulate", "ehsa", "--every", "5001"], ["every", "<= 5000"]),
     (["sweep", "ehsa", "--tolerance", "AJ=1e308"], ["--tolerance", "float range"]),
     (["design", "ehsa", "--wn", "1e308", "--zeta", "0.7"], ["wn", "float range"]),

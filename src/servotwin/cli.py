@@ -56,15 +56,25 @@ def _seconds(text):
                                          "or '10 us'") from None
 
 
+MAX_COUNT = 10**9  # runs, samples, points: beyond any request the memory budget admits
+
+
 def _count(text):
-    """An argparse type: a whole number >= 1."""
+    """An argparse type: a whole number >= 1 (and at most MAX_COUNT)."""
     try:
         value = int(text)
     except ValueError:
         value = 0
     if value < 1:
         raise argparse.ArgumentTypeError(f"{text!r} is not allowed; use a whole number >= 1")
+    if value > MAX_COUNT:
+        raise argparse.ArgumentTypeError(f"{_short(text)} is not allowed; use a whole number "
+                                         f"<= {MAX_COUNT:.0e}")
     return value
+
+
+def _short(text):
+    return repr(text) if len(text) <= 30 else f"a number of {len(text)} digits"
 
 
 def _add_params(sub):
