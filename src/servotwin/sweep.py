@@ -23,7 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import memory
+from . import memory, numbers
 from .batch import _si_array, simulate_batch
 from .errors import DaskError, OutputFileError, ParameterError
 from .files import atomic_path, check_output
@@ -114,6 +114,11 @@ def tolerance(name, spec, base):
     optionally followed by ``:uniform`` or ``:normal``."""
     cls = type(base)
     _numeric(cls, name, "--tolerance")
+    if numbers.is_number(spec):  # an absolute width in SI
+        spec = repr(numbers.real(f"--tolerance {name}", spec, cls.spec(name).unit))
+    if not isinstance(spec, str):
+        raise ParameterError(f"--tolerance {name}={spec!r}: expected a width such as 2% or "
+                             "0.01mm, optionally :uniform or :normal")
     text, _, dist = spec.partition(":")
     dist = dist.strip().lower() or "uniform"
     if dist not in DISTRIBUTIONS:
