@@ -82,7 +82,7 @@ COMMANDS = {
     "faults list": lambda v: ["faults", "list", "--model", v],
     "paper format": lambda v: ["paper", "--format", v, "--out", "{out}/p"],
 }
-NONFINITE = re.compile(r"(?<![A-Za-z_])[-+]?(nan|inf)(?![A-Za-z_])", re.I)
+NONFINITE = re.compile(r"(?<![A-Za-z_])[-+]?(nan|inf)(?![A-Za-z_])", re.IGNORECASE)
 
 
 def _run(argv):
