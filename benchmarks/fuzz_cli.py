@@ -92,8 +92,8 @@ OUT_NAMES = ["run.csv", "run.parquet", "run.txt", "", " ", "none/run.csv", "sub"
 
 def _number(rng):
     if rng.random() < 0.2:
-        return repr(rng.choice([rng.uniform(-1e3, 1e3), 10 ** rng.uniform(-320, 309),
-                                -(10 ** rng.uniform(-320, 309))]))
+        return repr(rng.choice([rng.uniform(-1e3, 1e3), 10 ** rng.uniform(-320, 308.2),
+                                -(10 ** rng.uniform(-320, 308.2))]))
     return rng.choice(NUMBERS)
 
 
