@@ -3,6 +3,7 @@
 import argparse
 import os
 import re
+import signal
 import sys
 import warnings
 
@@ -59,15 +60,25 @@ def _seconds(text):
                                          "or '10 us'") from None
 
 
+MAX_COUNT = 10**9  # runs, samples, points: beyond any request the memory budget admits
+
+
 def _count(text):
-    """An argparse type: a whole number >= 1."""
+    """An argparse type: a whole number >= 1 (and at most MAX_COUNT)."""
     try:
         value = int(text)
     except ValueError:
         value = 0
     if value < 1:
         raise argparse.ArgumentTypeError(f"{text!r} is not allowed; use a whole number >= 1")
+    if value > MAX_COUNT:
+        raise argparse.ArgumentTypeError(f"{_short(text)} is not allowed; use a whole number "
+                                         f"<= {MAX_COUNT:.0e}")
     return value
+
+
+def _short(text):
+    return repr(text) if len(text) <= 30 else f"a number of {len(text)} digits"
 
 
 def _add_params(sub):
@@ -307,6 +318,19 @@ def _beyond_float(exc):
 
 
 def main(argv=None):
+    """The command line on `argv` (default sys.argv); returns the exit status. Called
+    with an explicit argv (from another program), an interrupt is passed on to it once
+    the outputs are cleaned up, as if main had not caught it."""
+    stopped = None
+    status = _main(argv)
+    if isinstance(status, interrupt.Interrupted):
+        stopped, status = status, status.status
+    if stopped is not None and argv is not None:
+        signal.raise_signal(stopped.signum)  # the caller's own handler, restored by now
+    return status
+
+
+def _main(argv):
     # Scoped, so that a program calling main() gets its own warning display back.
     with warnings.catch_warnings(), interrupt.handled():
         args = argparse.Namespace()
@@ -327,7 +351,7 @@ def main(argv=None):
         except interrupt.Interrupted as exc:
             # Every `finally` has run: temporaries are gone, folder outputs dropped.
             print(f"servotwin: interrupted ({exc}); no output was written", file=sys.stderr)
-            return exc.status
+            return exc
         except BrokenPipeError:
             # The reader (e.g. `| head`) has gone: stop quietly, as a Unix tool does.
             os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
