@@ -30,8 +30,9 @@ WAIT = 120_000  # [ms]
 
 
 def measure(page, steps):
-    """(first step, [later steps]) in ms of wall time, and the browser's main-thread CPU
-    time per later step [ms] (Chrome's TaskDuration: what a quiet machine would wait)."""
+    """(first step, [later steps]) in ms of wall time, and the browser's main-thread task
+    time per later step [ms] (Chrome's TaskDuration; on a busy machine it includes the
+    time the thread waited for a core)."""
     page.evaluate(tools.PROBE)
     warm = tools.slider_step(page, "ArrowRight", WAIT)
     cdp = page.context.new_cdp_session(page)
@@ -107,7 +108,7 @@ def main():
     wall, cpu = server_share(args.steps)
     print(f"the server's handler per step: median {statistics.median(wall):.1f} ms wall, "
           f"{statistics.median(cpu):.1f} ms CPU (in this process, no browser); the "
-          f"browser's main thread: {browser_cpu:.0f} ms CPU per step")
+          f"browser's main thread: {browser_cpu:.0f} ms of tasks per step")
     print(f"load average {load_before:.1f} before, {load_after:.1f} after, on "
           f"{os.cpu_count()} cores")
 
