@@ -297,6 +297,11 @@ def _gather(client, futures, deadline, scheduler, bar):
         except TimeoutError:  # nothing finished within POLL
             done = ()
         for future in done:
+            if future.status not in ("finished", "error"):
+                # Lost with its worker: result() would wait for a worker that may never
+                # come, so it waits among the pending ones, under the checks below.
+                pending.add(future)
+                continue
             size = future.result().sizes["run"]  # a task's own error is raised here
             bar.update(size)
             done_runs += size
