@@ -188,6 +188,9 @@ def test_a_toml_array_nested_20000_deep_is_one_line(capsys, where):
     (["freqresp", "ehsa", "--set", "GAP=1e-300"], ["GAP = 1e-300"]),
     (["freqresp", "ema", "--set", "R=6.65e-137", "--set", "KT=3.43e+178"], ["R = 6.65e-137"]),
     (["simulate", "ehsa", "--command", "step:1e400mm"], ["--command", "not finite"]),
+    # found by benchmarks/fuzz_cli.py
+    (["design", "ehsa", "--set", "MJ=1.1e-107", "--set", "AJ=1.95e-70", "--wn", "8.68e+158",
+      "--zeta", "16.6"], ["design", "no finite settling time"]),
 ])
 def test_extreme_numbers_are_one_line(capsys, where, argv, fragments):
     refused(capsys, argv, *fragments, folders=where)
@@ -347,3 +350,10 @@ def test_a_long_sweep_announces_its_size_and_duration_off_a_terminal(capsys):
     err = capsys.readouterr().err
     assert "200000 runs of 5000 steps" in err and err.count("\n") == 1
     assert not cli_sweep._announce(EHSA.default(), {"GAP": np.ones(10)}, args)
+
+
+def test_a_transmission_too_stiff_for_a_float_prints_no_infinity(capsys):
+    """Found by benchmarks/fuzz_cli.py: KT = 1e287 N/m is rigid, as KT = inf is."""
+    assert main(["equivalent", "ema", "--set", "KT=1.12e+287", "--set", "TG=9.16e+42"]) == 0
+    out = capsys.readouterr().out
+    assert "inf" not in out and "nan" not in out and "zeta" in out

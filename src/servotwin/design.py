@@ -175,8 +175,17 @@ def _amount(step):
 
 def _check_time(eq):
     m = eq.msd
-    poles = np.roots([m.M, m.Cass + m.Crel, m.Kass + m.Krel])
-    return max(DEFAULT_T_END, SETTLE / float(np.min(np.abs(poles.real))))
+    try:
+        with np.errstate(all="ignore"):
+            poles = np.roots([m.M, m.Cass + m.Crel, m.Kass + m.Krel])
+        slowest = float(np.min(np.abs(poles.real)))
+    except np.linalg.LinAlgError:  # the coefficients' ratios overflow
+        slowest = math.nan
+    if not (math.isfinite(slowest) and slowest > 0):
+        raise ParameterError(f"design: the designed equivalent (M = {m.M:.3g} kg, "
+                             f"Crel = {m.Crel:.3g} N*s/m, Krel = {m.Krel:.3g} N/m) has no "
+                             "finite settling time; ask for a smaller wn or zeta")
+    return max(DEFAULT_T_END, SETTLE / slowest)
 
 
 def _check_notes(q, cmp, msd, step):

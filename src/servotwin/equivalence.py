@@ -162,8 +162,8 @@ def _with_checks(msd, p, lag, lag_name):
         if wh < 10 * wc:
             notes.append(f"hydraulic natural frequency {wh:.4g} rad/s is within a decade "
                          f"of the crossover {wc:.4g} rad/s: compressibility matters")
-    if math.isfinite(getattr(p, "KT", math.inf)):
-        wt = p.transmission_wn
+    wt = p.transmission_wn if math.isfinite(getattr(p, "KT", math.inf)) else math.inf
+    if math.isfinite(wt):  # a KT so stiff that wt overflows is rigid, as KT = inf is
         checks["transmission_wn"] = wt
         if wt < 10 * wc:
             notes.append(f"transmission natural frequency {wt:.4g} rad/s is within a decade "
