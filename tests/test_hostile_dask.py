@@ -1,9 +1,6 @@
 """A Dask sweep past its deadline stops with one line instead of waiting for ever; an
 address that answers nothing is reported."""
 
-import subprocess
-import sys
-import threading
 
 import numpy as np
 import pytest
