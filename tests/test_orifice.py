@@ -1,6 +1,7 @@
 """The orifice valve law (DESIGN §7.2) against an adaptive reference and closed forms."""
 
 import warnings
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -11,7 +12,9 @@ from servotwin.reference import ehsa as reference
 
 P = st.EHSA.default().replace(valve_law="orifice")
 STALL = P.AJ * P.PSR
-AILERON = st.EHSA.read("/work/shared/examples/aileron.toml").replace(valve_law="orifice")
+# shared/ lies beside the clone (../shared/examples), on a developer's machine and in CI
+EXAMPLES = Path(__file__).resolve().parents[2] / "shared" / "examples"
+AILERON = st.EHSA.read(str(EXAMPLES / "aileron.toml")).replace(valve_law="orifice")
 
 
 def _qv(p, xs, pj):
