@@ -18,7 +18,7 @@ import numpy as np
 from . import __version__, signals, stepsize
 from .equivalence import RULES
 from .errors import ParameterError, SignalError
-from .models import batches, ehsa, ema, full_batch, msd_batch
+from .models import ehsa, ema, full_batch, msd_batch
 from .models import msd as msd_model
 from .params import EHSA, EMA, MSD
 from .params.base import ParamSet
@@ -29,7 +29,7 @@ KEEPS = ("trajectory", "final", "metrics")
 GUARDED_RUNS = 64  # above this many runs the step-size guard checks the extreme ones only
 MSD_COEFFICIENTS = ("M", "Kass", "Krel", "Crel", "Cass")
 # The full models: parameter set type -> (single-run kernel module, batch kernel code)
-FULL_MODELS = {EHSA: (ehsa, batches.EHSA), EMA: (ema, batches.EMA)}
+FULL_MODELS = {EHSA: (ehsa, full_batch.EHSA), EMA: (ema, full_batch.EMA)}
 
 
 def simulate_batch(params, vary=None, command=None, load=None, t_end=DEFAULT_T_END,
@@ -43,8 +43,7 @@ def simulate_batch(params, vary=None, command=None, load=None, t_end=DEFAULT_T_E
         "metrics" (final, peak, t_peak, overshoot and, for a full model, max_diff and
         max_rel_diff against its equivalent mass-spring-damper).
     parallel: False steps the runs on one thread with the GIL released, for callers that
-        bring their own parallelism (Dask workers); the MSD coefficients, computed once
-        per batch before the stepping, still use numba's threads.
+        bring their own parallelism (Dask workers).
     """
     if keep not in KEEPS:
         raise ParameterError(f"keep = {keep!r} is not allowed; use one of {', '.join(KEEPS)}")
@@ -219,13 +218,12 @@ def _describe(sigs):
 def _msd(P, dt, u_right, u_left, stride, parallel, keep):
     runs = P.shape[0]
     cols = [MSD.names().index(name) for name in MSD_COEFFICIENTS]
-    G = msd_batch.coefficients(*(np.ascontiguousarray(P[:, j]) for j in cols), dt)
+    G = msd_batch.coefficients(*(P[:, j] for j in cols), dt, parallel)
     samples = (u_right.shape[1] - 1) // stride + 1 if stride else 0
     traj = np.empty((runs, samples, 2))
     final = np.empty((runs, 2))
     metrics = np.empty((runs, len(msd_batch.METRICS)))
-    kernel = msd_batch.run_parallel if parallel else msd_batch.run_serial
-    kernel(G, dt, u_right, u_left, max(stride, 1), traj, final, metrics)
+    msd_batch.run(G, dt, u_right, u_left, max(stride, 1), traj, final, metrics, parallel)
     force = {"y": u_right[:, :, 0], "F": -u_right[:, :, 2]}
     if keep == "trajectory":
         states = {"x": traj[:, :, 0], "v": traj[:, :, 1]}
@@ -242,7 +240,7 @@ def _msd(P, dt, u_right, u_left, stride, parallel, keep):
 def _full(base, P, dt, u_right, u_mid, u_left, stride, parallel, keep, n):
     module, code = FULL_MODELS[type(base)]
     runs = P.shape[0]
-    G = msd_batch.coefficients(*equivalent_coefficients(base, P), dt)
+    G = msd_batch.coefficients(*equivalent_coefficients(base, P), dt, parallel)
     X0 = np.tile(module.initial_state(base), (runs, 1))
     samples = n // stride + 1 if stride else 0
     channels = [name for name, _, _ in module.CHANNELS]
@@ -250,9 +248,8 @@ def _full(base, P, dt, u_right, u_mid, u_left, stride, parallel, keep, n):
     final = np.empty((runs, len(channels)))
     counts = np.zeros((runs, len(module.LIMITS)), dtype=np.int64)
     metrics = np.empty((runs, len(full_batch.METRICS)))
-    kernel = batches.run_parallel if parallel else batches.run_serial
-    kernel(code, P, X0, G, dt, u_right, u_mid, u_left, max(stride, 1), traj, final, counts,
-           metrics)
+    full_batch.run(code, P, X0, G, dt, u_right, u_mid, u_left, max(stride, 1), traj, final,
+                   counts, metrics, parallel)
     if keep == "trajectory":
         data = {name: (("run", "time"), traj[:, :, j]) for j, name in enumerate(channels)}
     elif keep == "final":

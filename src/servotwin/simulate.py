@@ -65,28 +65,32 @@ def simulate(params, command=None, load=None, t_end=DEFAULT_T_END, dt=DEFAULT_DT
     if not isinstance(every, int) or every < 1:
         raise StepSizeError(f"every = {every!r} is not allowed; use a whole number >= 1")
     n = steps(t_end, dt)
-    t = np.arange(n + 1) * dt
     if isinstance(params, MSD):
-        # The exact stepping needs no midpoints.
-        return _msd(params, t, dt, _stack(command, load, t, False),
-                    _stack(command, load, t, True), every)
+        return _msd(params, command, load, n, dt, every)
     module = FULL_MODELS.get(type(params))
     if module is None:
         raise TypeError(f"simulate() takes an EHSA, EMA or MSD parameter set, not "
                         f"{type(params).__name__}")
+    t = np.arange(n + 1) * dt
     u_right, u_mid, u_left = inputs(command, load, t)
     return _full(module, params, t, dt, u_right, u_mid, u_left, every)
 
 
-def _msd(p, t, dt, u_right, u_left, every):
-    u_right[:, 2] *= -1.0  # (y, dy, F) from (ComC, dComC, FR), in place: no copies
-    u_left[:, 2] *= -1.0
-    state = msd_model.run(p, dt, u_right, u_left)
-    keep = slice(None, None, every)
-    channels = {"y": u_right[keep, 0], "F": u_right[keep, 2], "x": state[keep, 0],
-                "v": state[keep, 1]}
+def _msd(p, command, load, n, dt, every):
+    """The exact stepping, the signals sampled inside the core (no midpoints needed);
+    a signal the core does not know is sampled here."""
+    channels = msd_model.simulate(p, dt, n, every, command, load)
+    if channels is None:
+        t = np.arange(n + 1) * dt
+        u_right, u_left = _stack(command, load, t, False), _stack(command, load, t, True)
+        u_right[:, 2] *= -1.0  # (y, dy, F) from (ComC, dComC, FR), in place: no copies
+        u_left[:, 2] *= -1.0
+        state = msd_model.run(p, dt, u_right, u_left)
+        keep = slice(None, None, every)
+        channels = {"t": t[keep], "y": u_right[keep, 0], "F": u_right[keep, 2],
+                    "x": state[keep, 0], "v": state[keep, 1]}
     units = {name: unit for name, unit, _ in msd_model.CHANNELS}
-    return Result("msd", p, t[keep], channels, units)
+    return Result("msd", p, channels.pop("t"), channels, units)
 
 
 def _full(module, p, t, dt, u_right, u_mid, u_left, every):

@@ -1,55 +1,37 @@
-"""What the full models' batch kernels share: each run's equivalent mass-spring-damper
-stepped beside it on the same inputs, and the metrics reduced as the run goes, so that
-a run keeps a few numbers and nothing per step.
-
-The equivalent of run r steps by its exact matrices, the columns G[:, r] of
-msd_batch.coefficients, from the full model's XJ at rest. The metrics (METRICS):
+"""The full models' batches, stepped by the C core (core/batch.h): all runs of a batch
+of either model in one call, spread over the cores or on one thread. Each run takes the
+same steps as the model's single run (ehsa.run, ema.run), so a run in a batch gives
+what it gives alone, and its equivalent mass-spring-damper steps beside it on the same
+inputs by its exact matrices, the columns G[:, r] of msd_batch.coefficients, from the
+full model's XJ at rest. The metrics (METRICS), reduced as the run goes:
     final [m] XJ at t_end;  peak [m] the XJ of largest magnitude;  t_peak [s] its time;
     overshoot [-] past the final value, relative to it;  max_diff [m] max|XJ - x_eq|;
     max_rel_diff [-] max_diff / max|x_eq| (as compare.Comparison defines it).
 """
 
-from numba import njit
+import numpy as np
 
-from . import msd_batch
-from .msd_batch import overshoot
+from .core import address, lib, threads
 
 METRICS = ("final", "peak", "t_peak", "overshoot", "max_diff", "max_rel_diff")
+EHSA, EMA = 0, 1  # batch.h ST_MODEL_*
 
 
-@njit(cache=True, inline="always")
-def start(G, r, X0, u_right, u_mid, u_left):
-    """Run r's inputs (its own, or the batch's one command and load), its equivalent's
-    state (x, v) at rest at the full model's XJ (X0[r, 3]) with the kick of a command
-    that jumps at t = 0, and the tracked extremes (top, bottom, peak, its step,
-    max|XJ - x|, max|x|)."""
-    q = 0 if u_right.shape[0] == 1 else r
-    ur, um, ul = u_right[q], u_mid[q], u_left[q]
-    XJ = X0[r, 3]
-    v = G[16, r] * (ur[0, 0] - ul[0, 0])
-    return ur, um, ul, XJ, v, (XJ, XJ, XJ, 0, 0.0, abs(XJ))
-
-
-@njit(cache=True, inline="always")
-def advance(G, r, x, v, ur, ul, k, XJ, s):
-    """Step k of the equivalent of run r, then sample k + 1 of the full model's XJ and
-    of the equivalent's x folded into the extremes `s`."""
-    xn, vn = msd_batch.advance(G, r, x, v, ur[k, 0], ur[k, 1], ur[k, 2], ul[k + 1, 0],
-                               ul[k + 1, 1], ul[k + 1, 2], ur[k + 1, 0] - ul[k + 1, 0])
-    top, bottom, peak, at, diff, scale = s
-    if abs(XJ) > abs(peak):
-        peak, at = XJ, k + 1
-    return xn, vn, (max(top, XJ), min(bottom, XJ), peak, at, max(diff, abs(XJ - xn)),
-                    max(scale, abs(xn)))
-
-
-@njit(cache=True)
-def finish(m, s, XJ, h):
-    """The metrics of a run into its row `m`, from its final XJ and extremes `s`."""
-    top, bottom, peak, at, diff, scale = s
-    m[0] = XJ
-    m[1] = peak
-    m[2] = at * h
-    m[3] = overshoot(XJ, top, bottom)
-    m[4] = diff
-    m[5] = diff / scale if scale > 0.0 else diff
+def run(model, P, X0, G, h, u_right, u_mid, u_left, stride, traj, final, counts, metrics,
+        parallel=True):
+    """All runs of `model` (EHSA or EMA): P (runs x parameters), X0 (runs x 5), G the
+    equivalents' coefficients; u_* (1 or runs, samples, 3) arrays of (ComC, dComC, FR):
+    one command and load for all runs, or one each. Kept: traj (runs, samples,
+    channels; no samples: none), final (runs, channels), counts (runs, limits; int64),
+    metrics (runs, len(METRICS)). `parallel` False: one thread (the GIL is released
+    either way, for callers with threads of their own, as Dask's workers)."""
+    runs, n = P.shape[0], u_mid.shape[1]
+    if not (u_right.shape[0] == u_mid.shape[0] == u_left.shape[0] in (1, runs)
+            and u_right.shape[1] == u_left.shape[1] == n + 1 and X0.shape == (runs, 5)
+            and G.shape[1] == traj.shape[0] == final.shape[0] == counts.shape[0] == runs):
+        raise ValueError("full_batch.run: inputs of 1 or runs rows, outputs of runs rows")
+    lib.st_full_batch(model, runs, address(P), address(X0), address(G), float(h), n,
+                      u_right.shape[0], address(u_right), address(u_mid), address(u_left),
+                      int(stride), traj.shape[1], address(traj), address(final),
+                      address(counts, np.int64), address(metrics),
+                      threads(parallel))

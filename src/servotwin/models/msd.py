@@ -1,4 +1,5 @@
-"""The two-input mass-spring-damper (paper eqs. 1-3), stepped exactly.
+"""The two-input mass-spring-damper (paper eqs. 1-3), stepped exactly by the C core
+(core/msd.h).
 
     M x'' + Cass x' + Kass x + Crel (x' - y') + Krel (x - y) = F
 
@@ -12,9 +13,9 @@ the wall by Δy gives the damper Crel an impulse: v jumps by Crel·Δy/M.
 """
 
 import numpy as np
-from numba import njit
 
-from .expm import expm
+from . import signal_spec
+from .core import address, lib
 
 CHANNELS = (("y", "m", "wall position (command)"), ("F", "N", "external force (= -FR)"),
             ("x", "m", "mass position"), ("v", "m/s", "mass velocity"))
@@ -29,42 +30,40 @@ def matrices(p):
 
 def discretise(a, b, dt):
     """Exact first-order-hold matrices: x[k+1] = Ad x[k] + B0 u[k] + B1 u[k+1]."""
-    n, m = b.shape
-    block = np.zeros((n + 2 * m, n + 2 * m))
-    block[:n, :n] = a * dt
-    block[:n, n:n + m] = b * dt
-    block[n:n + m, n + m:] = np.eye(m)
-    e = expm(block)  # compiled: no BLAS threads, which stall on a busy machine
-    b1 = e[:n, n + m:]
-    return e[:n, :n], e[:n, n:n + m] - b1, b1
-
-
-@njit(cache=True)
-def _run(ad, b0, b1, kick, u_right, u_left, x0, out):
-    """Step the recurrence; `kick` is the velocity jump per unit jump of y (Crel/M)."""
-    x = x0[0]
-    v = x0[1] + kick * (u_right[0, 0] - u_left[0, 0])
-    out[0, 0] = x
-    out[0, 1] = v
-    for k in range(u_right.shape[0] - 1):
-        ur = u_right[k]
-        ul = u_left[k + 1]
-        xn = ad[0, 0] * x + ad[0, 1] * v
-        vn = ad[1, 0] * x + ad[1, 1] * v
-        for j in range(3):
-            xn += b0[0, j] * ur[j] + b1[0, j] * ul[j]
-            vn += b0[1, j] * ur[j] + b1[1, j] * ul[j]
-        x = xn
-        v = vn + kick * (u_right[k + 1, 0] - ul[0])
-        out[k + 1, 0] = x
-        out[k + 1, 1] = v
+    a = np.ascontiguousarray(a, dtype=float)
+    b = np.ascontiguousarray(b, dtype=float)
+    if a.shape != (2, 2) or b.shape != (2, 3):
+        raise ValueError(f"discretise takes A 2x2 and B 2x3, not {a.shape} and {b.shape}")
+    ad, b0, b1 = np.empty((2, 2)), np.empty((2, 3)), np.empty((2, 3))
+    lib.st_msd_discretise(address(a), address(b), dt, address(ad), address(b0), address(b1))
+    return ad, b0, b1
 
 
 def run(p, dt, u_right, u_left, x0=(0.0, 0.0)):
     """Simulate on a uniform grid; `u_*` are (n+1, 3) arrays of (y, dy, F) sampled as
     right and left limits. Returns an (n+1, 2) array of (x, v)."""
     ad, b0, b1 = discretise(*matrices(p), dt)
+    u_right = np.ascontiguousarray(u_right, dtype=float)
+    u_left = np.ascontiguousarray(u_left, dtype=float)
+    x0 = np.asarray(x0, dtype=float)
     out = np.empty((u_right.shape[0], 2))
-    _run(ad, b0, b1, p.Crel / p.M, np.ascontiguousarray(u_right),
-         np.ascontiguousarray(u_left), np.asarray(x0, float), out)
+    lib.st_msd_run(address(ad), address(b0), address(b1), p.Crel / p.M, u_right.shape[0] - 1,
+                   address(u_right), address(u_left), address(x0), address(out))
     return out
+
+
+def simulate(p, dt, n, every, command, load, x0=(0.0, 0.0)):
+    """n steps of dt from x0 with the command and the load FR (a Signal each) sampled
+    inside the core, every `every`-th sample kept: {t, y, F, x, v} as arrays, or None
+    when a signal is one the core cannot sample (then `run` on sampled inputs)."""
+    t_last = n * dt
+    c, f = signal_spec.encode(command, t_last), signal_spec.encode(load, t_last)
+    if c is None or f is None:
+        return None
+    rows = n // every + 1
+    out = np.empty((5, rows))
+    coef = np.array([p.M, p.Kass, p.Krel, p.Crel, p.Cass])
+    x0 = np.asarray(x0, dtype=float)
+    lib.st_msd_simulate(address(coef), dt, n, every, address(c[0]), c[1], address(f[0]),
+                        f[1], address(x0), *(address(row) for row in out))
+    return dict(zip(("t", "y", "F", "x", "v"), out))

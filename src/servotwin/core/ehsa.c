@@ -1,0 +1,322 @@
+#include "ehsa.h"
+
+#include <math.h>
+
+#include "components.h"
+#include "rk4.h"
+
+const char st_ehsa_layout[] =
+    "GAP GAD GAS CorM GM KSF valve_order(1,2) TSV WSV ZSV XSM GQ GP PSR CLK "
+    "valve_law(linear,orifice) compressible(False,True) BE VJ AJ MJ CJ Kaer XJM FSJ FDJ "
+    "friction(borello,karnopp) DV";
+
+/* What the rates read of a parameter set, with the products and reciprocals computed
+ * once per run so that the rates divide nowhere. */
+typedef struct {
+    double GAP, GAD, GAS, CorM, XSM, GQ, PSR, AJ, CJ, Kaer, XJM, FSJ, FDJ, DV, TSV, WSV;
+    int second_order, orifice, compressible, karnopp;
+    double target; /* GM/KSF: spool travel per ampere [m/A] */
+    double itsv, w2, zw2;
+    double px, pv;   /* GP/lam, (GP/GQ) AJ/lam: the incompressible linear law */
+    double leak;     /* GQ/GP + CLK: flow per pascal at null [m^3/(s*Pa)] */
+    double cap, imj; /* 2 BE/VJ [Pa/m^3], 1/MJ */
+    double ileak;    /* 1/leak */
+    double block;    /* leak PSR: the blocked-port flow at the supply pressure [m^3/s] */
+} consts;
+
+static void constants(const double *P, consts *K)
+{
+    double lam = 1.0 + P[EHSA_GP] * P[EHSA_CLK] / P[EHSA_GQ];
+    K->GAP = P[EHSA_GAP];
+    K->GAD = P[EHSA_GAD];
+    K->GAS = P[EHSA_GAS];
+    K->CorM = P[EHSA_CorM];
+    K->XSM = P[EHSA_XSM];
+    K->GQ = P[EHSA_GQ];
+    K->PSR = P[EHSA_PSR];
+    K->AJ = P[EHSA_AJ];
+    K->CJ = P[EHSA_CJ];
+    K->Kaer = P[EHSA_Kaer];
+    K->XJM = P[EHSA_XJM];
+    K->FSJ = P[EHSA_FSJ];
+    K->FDJ = P[EHSA_FDJ];
+    K->DV = P[EHSA_DV];
+    K->TSV = P[EHSA_TSV];
+    K->WSV = P[EHSA_WSV];
+    K->second_order = P[EHSA_ORDER] == 1.0;
+    K->orifice = P[EHSA_LAW] == 1.0;
+    K->compressible = P[EHSA_COMPRESSIBLE] == 1.0;
+    K->karnopp = P[EHSA_FRICTION] == 1.0;
+    K->target = P[EHSA_GM] / P[EHSA_KSF];
+    K->itsv = P[EHSA_TSV] > 0.0 ? 1.0 / P[EHSA_TSV] : 0.0;
+    K->w2 = P[EHSA_WSV] * P[EHSA_WSV];
+    K->zw2 = 2.0 * P[EHSA_ZSV] * P[EHSA_WSV];
+    K->px = P[EHSA_GP] / lam;
+    K->pv = P[EHSA_GP] / P[EHSA_GQ] * P[EHSA_AJ] / lam;
+    K->leak = P[EHSA_GQ] / P[EHSA_GP] + P[EHSA_CLK];
+    K->cap = 2.0 * P[EHSA_BE] / P[EHSA_VJ];
+    K->imj = 1.0 / P[EHSA_MJ];
+    K->ileak = 1.0 / K->leak;
+    K->block = K->leak * P[EHSA_PSR];
+}
+
+/* PJ of the linear law, incompressible. The limit PSR bounds the pressure the supply
+ * can push on the spool's side: while the surface moves with the spool, PJ = P* up to
+ * PSR that way. When the surface stands or moves against the spool (a load
+ * back-driving it, or a closed spool), the spool's own pressure GP XS is bounded by PSR
+ * but the flow term is not: the fluid the surface pushes through the valve meets the
+ * valve's resistance GP/GQ, whatever the pressure it takes. */
+static inline double linear_pressure(const consts *K, double xs, double pstar, double DXJ)
+{
+    if (xs * DXJ > 0.0) {
+        double s = st_sign(xs);
+        return s * st_min(s * pstar, K->PSR);
+    }
+    return st_clip(K->px * xs, K->PSR) - K->pv * DXJ;
+}
+
+/* PJ and dPJ/dt of the linear law, compressible, limited as linear_pressure is: while
+ * the surface moves with the spool the pressure is a saturating integrator at PSR on
+ * the spool's side; otherwise the spool's blocked-port pressure is bounded by PSR (its
+ * flow term by leak PSR) and the pressure the surface pushes is not. */
+static inline double linear_capacity(const consts *K, double xs, double PJ, double DXJ,
+                                     double *dPJ)
+{
+    if (xs * DXJ > 0.0) {
+        double s = st_sign(xs);
+        double pj = s * st_min(s * PJ, K->PSR);
+        double rate = K->cap * (K->GQ * xs - K->leak * pj - K->AJ * DXJ);
+        *dPJ = (s * pj >= K->PSR && s * rate > 0.0) ? 0.0 : rate;
+        return pj;
+    }
+    double drive = st_clip(K->GQ * xs, K->block);
+    *dPJ = K->cap * (drive - K->leak * PJ - K->AJ * DXJ);
+    return PJ;
+}
+
+/* The PJ at which the orifice law passes the flow q + CLK PJ (q = AJ DXJ).
+ * With s = sgn(XS), a = GQ |XS|, c = GQ/GP + CLK, b = c PSR and w = ssqrt(1 - s PJ/PSR)
+ * the balance a w - c s PJ = s q is the quadratic b w^2 +- a w - (b + s q) = 0 in |w|
+ * (sign + where w >= 0, i.e. s PJ <= PSR, which holds exactly when b + s q >= 0). Its
+ * non-negative root, written without cancellation, gives s PJ = (a w - s q)/c. */
+static inline double orifice_pressure(const consts *K, double xs, double q)
+{
+    if (K->PSR == INFINITY) /* ssqrt(1) = 1: the linear law, unlimited */
+        return (K->GQ * xs - q) * K->ileak;
+    double s = xs >= 0.0 ? 1.0 : -1.0;
+    double a = K->GQ * fabs(xs);
+    double d = K->block + s * q;
+    double den = a + sqrt(a * a + 4.0 * K->block * fabs(d));
+    double w = den > 0.0 ? 2.0 * fabs(d) / den : 0.0;
+    if (d < 0.0)
+        w = -w;
+    return s * (a * w - s * q) * K->ileak;
+}
+
+/* PJ and dPJ/dt of the orifice law (DESIGN §7.2), no clip: the law bounds PJ.
+ *     QV = GQ XS ssqrt(1 - sgn(XS) PJ/PSR) - (GQ/GP) PJ
+ * Compressible: PJ' = cap (QV - AJ DXJ - CLK PJ). Incompressible: PJ solves
+ * QV = AJ DXJ + CLK PJ, in closed form. */
+static inline double orifice(const consts *K, double xs, double PJ, double DXJ, double *dPJ)
+{
+    double q = K->AJ * DXJ;
+    if (K->compressible) {
+        double u = 1.0 - st_sign(xs) * PJ / K->PSR;
+        double root = sqrt(fabs(u));
+        double flow = K->GQ * xs * (u >= 0.0 ? root : -root) - K->leak * PJ - q;
+        *dPJ = K->cap * flow;
+        return PJ;
+    }
+    *dPJ = 0.0;
+    return orifice_pressure(K, xs, q);
+}
+
+static inline void rates(const double *x, const double *u, const void *constants_,
+                         int stuck, double fdir, double *r)
+{
+    const consts *K = constants_;
+    double XS = x[0], VS = x[1], PJ = x[2], XJ = x[3], DXJ = x[4];
+    double cor_raw = K->GAP * (u[0] - XJ) + K->GAD * (u[1] - DXJ) - K->GAS * DXJ;
+    double cor = st_clip(cor_raw, K->CorM);
+    double target = K->target * cor;
+    double xs, dXS = 0.0, dVS = 0.0, pj, pstar, dPJ;
+    if (K->second_order) {
+        if (K->WSV == INFINITY) {
+            xs = st_clip(target, K->XSM);
+        } else {
+            xs = st_clip(XS, K->XSM);
+            double acc = K->w2 * (target - xs) - K->zw2 * VS;
+            if (!((xs >= K->XSM && VS >= 0.0 && acc > 0.0)
+                  || (xs <= -K->XSM && VS <= 0.0 && acc < 0.0))) {
+                dXS = VS;
+                dVS = acc;
+            }
+        }
+    } else if (K->TSV == 0.0) {
+        xs = st_clip(target, K->XSM);
+    } else {
+        xs = st_clip(XS, K->XSM);
+        dXS = st_gate(xs, (target - xs) * K->itsv, K->XSM);
+    }
+    if (K->orifice) {
+        pj = orifice(K, xs, PJ, DXJ, &dPJ);
+        pstar = pj;
+    } else if (K->compressible) {
+        pj = linear_capacity(K, xs, PJ, DXJ, &dPJ);
+        pstar = pj;
+    } else {
+        pstar = K->px * xs - K->pv * DXJ;
+        pj = linear_pressure(K, xs, pstar, DXJ);
+        dPJ = 0.0;
+    }
+    double active = K->AJ * pj - K->CJ * DXJ - K->Kaer * XJ - u[2];
+    r[0] = dXS;
+    r[1] = dVS;
+    r[2] = dPJ;
+    r[5] = cor_raw;
+    r[6] = cor;
+    r[7] = xs;
+    r[8] = pj;
+    r[9] = pstar;
+    r[10] = 0.0;
+    r[ST_ACTIVE] = active;
+    if (stuck) {
+        r[3] = 0.0;
+        r[4] = 0.0;
+        return;
+    }
+    double ff = K->karnopp ? st_karnopp(active, DXJ, K->FSJ, K->FDJ, K->DV) : K->FDJ * fdir;
+    r[3] = DXJ;
+    r[4] = (active - ff) * K->imj;
+}
+
+void st_ehsa_rates(const double *P, const double *x, const double *u, int stuck,
+                   double direction, double *r)
+{
+    consts K;
+    constants(P, &K);
+    rates(x, u, &K, stuck, direction, r);
+}
+
+/* Step k: one Runge-Kutta 4 step of h from x, then the stops; r1 gets the rates at the
+ * start (what a record of sample k shows). Returns whether the surface stuck. */
+static inline int step(const consts *K, int borello, double *x, const double *ur,
+                       const double *um, const double *ul, long k, double h, double *r1)
+{
+    double xn[ST_STATES], fdir;
+    int stuck = st_rk4(rates, x, ur + 3 * k, um + 3 * k, ul + 3 * (k + 1), h, K, borello,
+                       K->FSJ, xn, r1, &fdir);
+    st_end_stop(&xn[0], &xn[1], K->XSM);
+    if (!K->orifice && r1[7] * r1[3] > 0.0) {
+        /* The linear law's saturating integrator on the spool's side (linear_capacity). */
+        double s = st_sign(r1[7]);
+        xn[2] = s * st_min(s * xn[2], K->PSR);
+    }
+    st_end_stop(&xn[3], &xn[4], K->XJM);
+    if (borello)
+        xn[4] = st_halt(xn[4], fdir);
+    for (int j = 0; j < ST_STATES; j++)
+        x[j] = xn[j];
+    return stuck;
+}
+
+static inline void record(double *out, double comc, double XJ, const double *r, double DXJ,
+                          double fr)
+{
+    out[0] = comc;
+    out[1] = comc - XJ;
+    out[2] = r[6];
+    out[3] = r[7];
+    out[4] = r[8];
+    out[5] = XJ;
+    out[6] = DXJ;
+    out[7] = fr;
+}
+
+static inline void count(long long *counts, const consts *K, const double *r, double XJ,
+                         int stuck)
+{
+    counts[0] += fabs(r[5]) > K->CorM;
+    counts[1] += fabs(r[7]) >= K->XSM;
+    counts[2] += fabs(r[9]) >= K->PSR;
+    counts[3] += fabs(XJ) >= K->XJM;
+    counts[4] += K->FSJ > 0.0
+                 && (stuck || (K->karnopp && fabs(r[3]) < K->DV
+                               && fabs(r[ST_ACTIVE]) <= K->FSJ));
+}
+
+static int borello_of(const consts *K)
+{
+    return !K->karnopp && (K->FSJ > 0.0 || K->FDJ > 0.0);
+}
+
+/* The channels at the end of a run, at the inputs a (its last right limits). */
+static void record_end(double *out, const consts *K, const double *x, const double *a)
+{
+    double r[ST_SLOTS];
+    rates(x, a, K, 0, st_sign(x[4]), r);
+    record(out, a[0], x[3], r, x[4], a[2]);
+}
+
+void st_ehsa_run(const double *P, double *x0, double h, long n, const double *u_right,
+                 const double *u_mid, const double *u_left, long stride, double *out,
+                 long long *counts)
+{
+    consts K;
+    constants(P, &K);
+    int borello = borello_of(&K);
+    double x[ST_STATES], r1[ST_SLOTS];
+    for (int j = 0; j < ST_STATES; j++)
+        x[j] = x0[j];
+    long row = 0, next = 0;
+    for (long k = 0; k < n; k++) {
+        double XJ = x[3], DXJ = x[4];
+        int stuck = step(&K, borello, x, u_right, u_mid, u_left, k, h, r1);
+        if (k == next) { /* no division per step */
+            record(out + ST_EHSA_CHANNELS * row, u_right[3 * k], XJ, r1, DXJ,
+                   u_right[3 * k + 2]);
+            row++;
+            next += stride;
+        }
+        count(counts, &K, r1, XJ, stuck);
+    }
+    for (int j = 0; j < ST_STATES; j++)
+        x0[j] = x[j];
+    if (n % stride == 0)
+        record_end(out + ST_EHSA_CHANNELS * (n / stride), &K, x, u_right + 3 * n);
+}
+
+void st_ehsa_batch_run(long r, const st_full_job *j)
+{
+    long q = j->inputs == 1 ? 0 : r, n = j->n;
+    const double *ur = j->u_right + q * 3 * (n + 1), *ul = j->u_left + q * 3 * (n + 1);
+    const double *um = j->u_mid + q * 3 * n;
+    const double *g = j->G + r;
+    consts K;
+    constants(j->P + r * j->params, &K);
+    int borello = borello_of(&K);
+    double x[ST_STATES], r1[ST_SLOTS];
+    for (int i = 0; i < ST_STATES; i++)
+        x[i] = j->X0[ST_STATES * r + i];
+    st_equivalent e;
+    st_equivalent_start(&e, g, j->runs, x[3], ur, ul);
+    double *traj = j->traj + r * j->samples * ST_EHSA_CHANNELS;
+    long long *counts = j->counts + r * ST_EHSA_LIMITS;
+    long row = 0, next = 0;
+    for (long k = 0; k < n; k++) {
+        double XJ = x[3], DXJ = x[4];
+        int stuck = step(&K, borello, x, ur, um, ul, k, j->h, r1);
+        if (row < j->samples && k == next) {
+            record(traj + ST_EHSA_CHANNELS * row, ur[3 * k], XJ, r1, DXJ, ur[3 * k + 2]);
+            row++;
+            next += j->stride;
+        }
+        count(counts, &K, r1, XJ, stuck);
+        st_equivalent_advance(&e, g, j->runs, ur, ul, k, x[3]);
+    }
+    const double *a = ur + 3 * n;
+    if (row < j->samples)
+        record_end(traj + ST_EHSA_CHANNELS * row, &K, x, a);
+    record_end(j->final + ST_EHSA_CHANNELS * r, &K, x, a);
+    st_equivalent_finish(&e, x[3], j->h, j->metrics + ST_FULL_METRICS * r);
+}

@@ -1,0 +1,112 @@
+#include "msd.h"
+
+#include "expm.h"
+#include "signal.h"
+
+void st_msd_discretise(const double *A, const double *B, double dt, double *Ad,
+                       double *B0, double *B1)
+{
+    double block[64] = {0.0}, e[64];
+    for (int i = 0; i < 2; i++) {
+        for (int j = 0; j < 2; j++)
+            block[8 * i + j] = A[2 * i + j] * dt;
+        for (int j = 0; j < 3; j++)
+            block[8 * i + 2 + j] = B[3 * i + j] * dt;
+    }
+    for (int j = 0; j < 3; j++)
+        block[8 * (2 + j) + 5 + j] = 1.0;
+    st_expm(8, block, e);
+    for (int i = 0; i < 2; i++) {
+        for (int j = 0; j < 2; j++)
+            Ad[2 * i + j] = e[8 * i + j];
+        for (int j = 0; j < 3; j++) {
+            B1[3 * i + j] = e[8 * i + 5 + j];
+            B0[3 * i + j] = e[8 * i + 2 + j] - e[8 * i + 5 + j];
+        }
+    }
+}
+
+/* One exact step. The inputs' share is summed apart from the states' so that the chain
+ * from one step to the next is one multiply and two adds. */
+static inline void advance(const double *Ad, const double *B0, const double *B1,
+                           const double *ur, const double *ul, double kick_jump, double *x,
+                           double *v)
+{
+    double ix = B0[0] * ur[0] + B0[1] * ur[1] + B0[2] * ur[2]
+                + (B1[0] * ul[0] + B1[1] * ul[1] + B1[2] * ul[2]);
+    double iv = B0[3] * ur[0] + B0[4] * ur[1] + B0[5] * ur[2]
+                + (B1[3] * ul[0] + B1[4] * ul[1] + B1[5] * ul[2]) + kick_jump;
+    double xn = (Ad[0] * *x + Ad[1] * *v) + ix;
+    double vn = (Ad[2] * *x + Ad[3] * *v) + iv;
+    *x = xn;
+    *v = vn;
+}
+
+void st_msd_run(const double *Ad, const double *B0, const double *B1, double kick, long n,
+                const double *u_right, const double *u_left, const double *x0, double *out)
+{
+    double x = x0[0];
+    double v = x0[1] + kick * (u_right[0] - u_left[0]);
+    out[0] = x;
+    out[1] = v;
+    for (long k = 0; k < n; k++) {
+        const double *ul = u_left + 3 * (k + 1);
+        advance(Ad, B0, B1, u_right + 3 * k, ul, kick * (u_right[3 * (k + 1)] - ul[0]),
+                &x, &v);
+        out[2 * (k + 1)] = x;
+        out[2 * (k + 1) + 1] = v;
+    }
+}
+
+/* The inputs (y, dy, F) at time t as right and left limits. */
+static void inputs(const double *command, int command_parts, const double *load,
+                   int load_parts, double t, double *ur, double *ul)
+{
+    double c[4], f[4];
+    st_signal_sample(command, command_parts, t, c);
+    st_signal_sample(load, load_parts, t, f);
+    ur[0] = c[0];
+    ur[1] = c[2];
+    ur[2] = -f[0];
+    ul[0] = c[1];
+    ul[1] = c[3];
+    ul[2] = -f[1];
+}
+
+void st_msd_simulate(const double *coef, double dt, long n, long every,
+                     const double *command, int command_parts, const double *load,
+                     int load_parts, const double *x0, double *t, double *y, double *F,
+                     double *x, double *v)
+{
+    double M = coef[0], Kass = coef[1], Krel = coef[2], Crel = coef[3], Cass = coef[4];
+    double A[4] = {0.0, 1.0, -(Kass + Krel) / M, -(Cass + Crel) / M};
+    double B[6] = {0.0, 0.0, 0.0, Krel / M, Crel / M, 1.0 / M};
+    double Ad[4], B0[6], B1[6], ur[3], ul[3], next[3];
+    double kick = Crel / M;
+    st_msd_discretise(A, B, dt, Ad, B0, B1);
+    inputs(command, command_parts, load, load_parts, 0.0, ur, ul);
+    double xs = x0[0], vs = x0[1] + kick * (ur[0] - ul[0]);
+    t[0] = 0.0;
+    y[0] = ur[0];
+    F[0] = ur[2];
+    x[0] = xs;
+    v[0] = vs;
+    long row = 1, countdown = every;
+    for (long k = 0; k < n; k++) {
+        double tk = (double)(k + 1) * dt;
+        inputs(command, command_parts, load, load_parts, tk, next, ul);
+        advance(Ad, B0, B1, ur, ul, kick * (next[0] - ul[0]), &xs, &vs);
+        ur[0] = next[0];
+        ur[1] = next[1];
+        ur[2] = next[2];
+        if (--countdown == 0) {
+            countdown = every;
+            t[row] = tk;
+            y[row] = ur[0];
+            F[row] = ur[2];
+            x[row] = xs;
+            v[row] = vs;
+            row++;
+        }
+    }
+}
