@@ -1,6 +1,7 @@
 #include "ema.h"
 
 #include <math.h>
+#include <stddef.h>
 
 #include "components.h"
 #include "rk4.h"
@@ -25,7 +26,7 @@ typedef struct {
     double irki, ir;
 } consts;
 
-static void constants(const double *P, consts *K)
+static inline __attribute__((always_inline)) void constants(const double *P, consts *K)
 {
     double TG = P[EMA_TG];
     double rotor = P[EMA_JM] / (TG * TG);
@@ -95,10 +96,9 @@ static inline void drive(const consts *K, double I, double uc, double wm, double
     }
 }
 
-static inline void rates(const double *x, const double *u, const void *constants_,
-                         int stuck, double fdir, double *r)
+static inline __attribute__((always_inline)) void
+rates(const double *x, const double *u, const consts *K, int stuck, double fdir, double *r)
 {
-    const consts *K = constants_;
     double I = x[0], XM = x[1], VM = x[2], XJ = x[3], DXJ = x[4];
     double vm = K->rigid ? DXJ : VM;
     double uc = K->GAP * (u[0] - XJ) + K->GAD * (u[1] - DXJ) - K->GAS * DXJ;
@@ -145,14 +145,17 @@ void st_ema_rates(const double *P, const double *x, const double *u, int stuck,
     rates(x, u, &K, stuck, direction, r);
 }
 
+ST_RK4(rk4, rates, consts)
+
 /* Step k: one Runge-Kutta 4 step of h from x, then the limits and stops; r1 gets the
  * rates at the start. Returns whether the surface stuck. */
-static inline int step(const consts *K, int borello, double *x, const double *ur,
-                       const double *um, const double *ul, long k, double h, double *r1)
+static inline __attribute__((always_inline)) int
+step(const consts *K, int borello, double *x, const double *ur, const double *um,
+     const double *ul, long k, double h, double *r1)
 {
     double xn[ST_STATES], fdir;
-    int stuck = st_rk4(rates, x, ur + 3 * k, um + 3 * k, ul + 3 * (k + 1), h, K, borello,
-                       K->FSJ, xn, r1, &fdir);
+    int stuck = rk4(x, ur + 3 * k, um + 3 * k, ul + 3 * (k + 1), h, K, borello, K->FSJ, xn,
+                    r1, &fdir);
     xn[0] = st_clip(xn[0], K->ISAT);
     st_end_stop(&xn[3], &xn[4], K->XJM);
     if (borello)
@@ -180,7 +183,7 @@ static inline void record(double *out, const consts *K, double comc, const doubl
     out[8] = fr;
 }
 
-static inline void count(long long *counts, const consts *K, const double *r,
+static inline __attribute__((always_inline)) void count(long long *counts, const consts *K, const double *r,
                          const double *x, int stuck)
 {
     counts[0] += fabs(r[5]) > K->VSAT;
@@ -204,29 +207,46 @@ static void record_end(double *out, const consts *K, const double *x, const doub
     record(out, K, a[0], x, r, a[2]);
 }
 
+/* n steps from x with the inputs from step 0: the first `rows` of every `stride`-th
+ * sample to out, the steps at each limit added to counts, the equivalent e (NULL: none)
+ * stepped beside. Returns the rows written. One function for a single run and a run
+ * in a batch: the same machine code, the same numbers. */
+static long steps(const consts *K, double *x, double h, long n, const double *ur,
+                  const double *um, const double *ul, long stride, long rows, double *out,
+                  long long *counts, st_equivalent *e, const double *g, long runs)
+{
+    int borello = borello_of(K);
+    double before[ST_STATES], r1[ST_SLOTS];
+    long long c[ST_EMA_LIMITS] = {0};
+    long row = 0, next = 0;
+    for (long k = 0; k < n; k++) {
+        for (int j = 0; j < ST_STATES; j++)
+            before[j] = x[j];
+        int stuck = step(K, borello, x, ur, um, ul, k, h, r1);
+        if (row < rows && k == next) { /* no division per step */
+            record(out + ST_EMA_CHANNELS * row, K, ur[3 * k], before, r1, ur[3 * k + 2]);
+            row++;
+            next += stride;
+        }
+        count(c, K, r1, before, stuck);
+        if (e)
+            st_equivalent_advance(e, g, runs, ur, ul, k, x[3]);
+    }
+    for (int i = 0; i < ST_EMA_LIMITS; i++)
+        counts[i] += c[i];
+    return row;
+}
+
 void st_ema_run(const double *P, double *x0, double h, long n, const double *u_right,
                 const double *u_mid, const double *u_left, long stride, double *out,
                 long long *counts)
 {
     consts K;
     constants(P, &K);
-    int borello = borello_of(&K);
-    double x[ST_STATES], before[ST_STATES], r1[ST_SLOTS];
+    double x[ST_STATES];
     for (int j = 0; j < ST_STATES; j++)
         x[j] = x0[j];
-    long row = 0, next = 0;
-    for (long k = 0; k < n; k++) {
-        for (int j = 0; j < ST_STATES; j++)
-            before[j] = x[j];
-        int stuck = step(&K, borello, x, u_right, u_mid, u_left, k, h, r1);
-        if (k == next) { /* no division per step */
-            record(out + ST_EMA_CHANNELS * row, &K, u_right[3 * k], before, r1,
-                   u_right[3 * k + 2]);
-            row++;
-            next += stride;
-        }
-        count(counts, &K, r1, before, stuck);
-    }
+    steps(&K, x, h, n, u_right, u_mid, u_left, stride, n + 1, out, counts, NULL, NULL, 0);
     for (int j = 0; j < ST_STATES; j++)
         x0[j] = x[j];
     if (n % stride == 0)
@@ -241,27 +261,14 @@ void st_ema_batch_run(long r, const st_full_job *j)
     const double *g = j->G + r;
     consts K;
     constants(j->P + r * j->params, &K);
-    int borello = borello_of(&K);
-    double x[ST_STATES], before[ST_STATES], r1[ST_SLOTS];
+    double x[ST_STATES];
     for (int i = 0; i < ST_STATES; i++)
         x[i] = j->X0[ST_STATES * r + i];
     st_equivalent e;
     st_equivalent_start(&e, g, j->runs, x[3], ur, ul);
     double *traj = j->traj + r * j->samples * ST_EMA_CHANNELS;
-    long long *counts = j->counts + r * ST_EMA_LIMITS;
-    long row = 0, next = 0;
-    for (long k = 0; k < n; k++) {
-        for (int i = 0; i < ST_STATES; i++)
-            before[i] = x[i];
-        int stuck = step(&K, borello, x, ur, um, ul, k, j->h, r1);
-        if (row < j->samples && k == next) {
-            record(traj + ST_EMA_CHANNELS * row, &K, ur[3 * k], before, r1, ur[3 * k + 2]);
-            row++;
-            next += j->stride;
-        }
-        count(counts, &K, r1, before, stuck);
-        st_equivalent_advance(&e, g, j->runs, ur, ul, k, x[3]);
-    }
+    long row = steps(&K, x, j->h, n, ur, um, ul, j->stride, j->samples, traj,
+                     j->counts + r * ST_EMA_LIMITS, &e, g, j->runs);
     const double *a = ur + 3 * n;
     if (row < j->samples)
         record_end(traj + ST_EMA_CHANNELS * row, &K, x, a);
