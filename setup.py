@@ -15,7 +15,7 @@ setup(ext_modules=[Extension(
     "servotwin._core",
     sources=sorted(str(p) for p in CORE.glob("*.c")),
     depends=sorted(str(p) for p in CORE.glob("*.h")),
-    extra_compile_args=["-std=c11", "-O3", "-ffp-contract=off", "-fno-math-errno", "-fno-trapping-math",
+    extra_compile_args=["-std=c11", "-O3", "-ffp-contract=off", "-fno-math-errno",
                         "-pthread", "-Wall", "-Wextra", "-Wno-unused-parameter"],
     extra_link_args=["-pthread"],
     libraries=["m"],

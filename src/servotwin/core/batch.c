@@ -2,6 +2,7 @@
 
 #include <pthread.h>
 #include <stdatomic.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "ehsa.h"
@@ -100,9 +101,22 @@ typedef struct {
     double *traj, *final, *metrics;
 } msd_job;
 
+/* The vector width of the loops over the runs, chosen at load time for the processor
+ * at hand (ifunc): AVX-512, AVX2 or the architecture's baseline. Each run is one lane
+ * doing the same operations in the same order, with no fused multiply-add
+ * (-ffp-contract=off): every version gives the same numbers. */
+#if defined(__x86_64__) && defined(__GLIBC__) && defined(__has_attribute)
+#if __has_attribute(target_clones)
+#define ST_WIDEST __attribute__((target_clones("avx512f", "avx2", "default")))
+#endif
+#endif
+#ifndef ST_WIDEST
+#define ST_WIDEST
+#endif
+
 /* Runs lo..hi-1 on the inputs ur, ul ((n+1) x 3 each), all at one step at a time: the
  * loops over the runs of the block are what the compiler vectorises. */
-static void block(const msd_job *j, long lo, long hi, const double *ur, const double *ul)
+ST_WIDEST static void block(const msd_job *j, long lo, long hi, const double *ur, const double *ul)
 {
     long m = hi - lo, n = j->n, runs = j->runs;
     /* The block's own contiguous copy: 17 short rows side by side in the L1 cache

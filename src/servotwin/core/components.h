@@ -27,6 +27,10 @@ static inline double st_sign(double x)
  * state stays there until the drive reverses. */
 static inline double st_gate(double x, double rate, double limit)
 {
+    /* Tested on x alone first: inside the stops (nearly always) the rate passes
+     * untouched, and the branch, predicted, adds nothing to the rate's latency. */
+    if (__builtin_expect(x < limit && x > -limit, 1))
+        return rate;
     if ((x >= limit && rate > 0.0) || (x <= -limit && rate < 0.0))
         return 0.0;
     return rate;

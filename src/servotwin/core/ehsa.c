@@ -62,6 +62,14 @@ static inline __attribute__((always_inline)) void constants(const double *P, con
     K->block = K->leak * P[EHSA_PSR];
 }
 
+/* p limited to PSR on the side of the spool's opening xs (xs != 0): s min(s p, PSR)
+ * with s = sgn(xs), written as the one min or max it is (multiplying by +-1 is exact),
+ * off the step's critical path two multiplications. */
+static inline double spool_side(double xs, double p, double PSR)
+{
+    return xs > 0.0 ? st_min(p, PSR) : -st_min(-p, PSR);
+}
+
 /* PJ of the linear law, incompressible. The limit PSR bounds the pressure the supply
  * can push on the spool's side: while the surface moves with the spool, PJ = P* up to
  * PSR that way. When the surface stands or moves against the spool (a load
@@ -70,10 +78,8 @@ static inline __attribute__((always_inline)) void constants(const double *P, con
  * valve's resistance GP/GQ, whatever the pressure it takes. */
 static inline double linear_pressure(const consts *K, double xs, double pstar, double DXJ)
 {
-    if (xs * DXJ > 0.0) {
-        double s = st_sign(xs);
-        return s * st_min(s * pstar, K->PSR);
-    }
+    if (xs * DXJ > 0.0)
+        return spool_side(xs, pstar, K->PSR);
     return st_clip(K->px * xs, K->PSR) - K->pv * DXJ;
 }
 
@@ -86,7 +92,7 @@ static inline double linear_capacity(const consts *K, double xs, double PJ, doub
 {
     if (xs * DXJ > 0.0) {
         double s = st_sign(xs);
-        double pj = s * st_min(s * PJ, K->PSR);
+        double pj = spool_side(xs, PJ, K->PSR);
         double rate = K->cap * (K->GQ * xs - K->leak * pj - K->AJ * DXJ);
         *dPJ = (s * pj >= K->PSR && s * rate > 0.0) ? 0.0 : rate;
         return pj;
@@ -213,8 +219,7 @@ step(const consts *K, int borello, double *x, const double *ur, const double *um
     st_end_stop(&xn[0], &xn[1], K->XSM);
     if (!K->orifice && r1[7] * r1[3] > 0.0) {
         /* The linear law's saturating integrator on the spool's side (linear_capacity). */
-        double s = st_sign(r1[7]);
-        xn[2] = s * st_min(s * xn[2], K->PSR);
+        xn[2] = spool_side(r1[7], xn[2], K->PSR);
     }
     st_end_stop(&xn[3], &xn[4], K->XJM);
     if (borello)
