@@ -24,7 +24,6 @@ import time
 import warnings
 
 import control
-import numba
 import numpy as np
 import scipy
 import scipy.signal
@@ -241,9 +240,26 @@ def batches(repeat):
 
 
 def _threads():
-    import numba
+    """The threads a batch uses: the C core's (all the cores this process may use), or
+    numba's for the code before it."""
+    try:
+        from servotwin.models.core import threads
+    except ImportError:
+        import numba
 
-    return numba.get_num_threads()
+        return numba.get_num_threads()
+    return threads(True)
+
+
+def _kernels():
+    """What steps the models: the C core (its library) or numba (its version)."""
+    try:
+        from servotwin.models import core
+    except ImportError:
+        import numba
+
+        return f"numba {numba.__version__}"
+    return f"C core {core.lib._name.rsplit('/', 1)[-1]}"
 
 
 # ---------------------------------------------------------------------------------------
@@ -274,7 +290,14 @@ def _claim(p, command, load, t_end, repeat):
 
 
 # ---------------------------------------------------------------------------------------
-# start-up: compile time with a cold cache, and `servotwin simulate ehsa` with a warm one
+# start-up: a new user's first calls (an empty numba cache for code that has one), and
+# `servotwin simulate ehsa` once the cache is filled
+FIRST_BATCH = ("import time, numpy as np; import servotwin as st; "
+               "from servotwin.batch import simulate_batch as b; t = time.perf_counter(); "
+               "b(st.EHSA.default(), vary={'GAP': np.linspace(2.0, 20.0, 4000)}, "
+               "command='step:0.9mm', keep='metrics'); print(time.perf_counter() - t)")
+
+
 def startup(repeat):
     code = ("import time; t = time.perf_counter(); import servotwin as st; "
             "st.simulate(st.EHSA.default(), 'step:0.9mm'); a = time.perf_counter() - t; "
@@ -282,17 +305,31 @@ def startup(repeat):
             "t = time.perf_counter(); b(st.EHSA.default(), vary={'GAP': np.ones(2)}, "
             "command='step:0.9mm', t_end=1e-3, keep='metrics'); "
             "print(a, time.perf_counter() - t)")
+    exe = os.path.join(os.path.dirname(sys.executable), "servotwin")
+    out = {}
     with tempfile.TemporaryDirectory() as cache:
         env = {**os.environ, "NUMBA_CACHE_DIR": cache}
         cold = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
                               text=True, check=True).stdout.split()
-    exe = os.path.join(os.path.dirname(sys.executable), "servotwin")
+        out["first_call_compile_simulate_s"] = float(cold[0])
+        out["first_call_compile_batch_s"] = float(cold[1])
+    for name, command in (("first_servotwin_simulate_ehsa_wall_s", [exe, "simulate", "ehsa"]),
+                          ("first_servotwin_paper_wall_s", [exe, "paper", "--out", "paper"]),
+                          ("first_4000_run_batch_process_wall_s",
+                           [sys.executable, "-c", FIRST_BATCH])):
+        with tempfile.TemporaryDirectory() as cache:
+            env = {**os.environ, "NUMBA_CACHE_DIR": cache}
+            start = time.perf_counter()
+            done = subprocess.run(command, env=env, cwd=cache, capture_output=True, text=True,
+                                  check=True)
+            out[name] = time.perf_counter() - start
+            if name.startswith("first_4000"):
+                out["first_4000_run_batch_s"] = float(done.stdout.split()[-1])
     subprocess.run([exe, "simulate", "ehsa"], capture_output=True, check=True)  # warm cache
-    warm = best(lambda: subprocess.run([exe, "simulate", "ehsa"], capture_output=True,
-                                       check=True), repeat)
-    return {"first_call_compile_simulate_s": float(cold[0]),
-            "first_call_compile_batch_s": float(cold[1]),
-            "warm_servotwin_simulate_ehsa_wall_s": warm}
+    out["warm_servotwin_simulate_ehsa_wall_s"] = best(
+        lambda: subprocess.run([exe, "simulate", "ehsa"], capture_output=True, check=True),
+        repeat)
+    return out
 
 
 # ---------------------------------------------------------------------------------------
@@ -330,7 +367,7 @@ def main():
                            "OPENBLAS_NUM_THREADS": os.environ.get("OPENBLAS_NUM_THREADS")},
                "versions": {"servotwin": st.__version__, "numpy": np.__version__,
                             "scipy": scipy.__version__, "control": control.__version__,
-                            "numba": numba.__version__}}
+                            "kernels": _kernels()}}
     results["machine"]["utc"] = time.strftime("%Y-%m-%d %H:%M", time.gmtime())
     _quiet(lambda: st.simulate(st.EHSA.default(), STEP))()  # compile or load the kernels
     sections = [("msd_single", lambda: msd_single(repeat)),
@@ -399,10 +436,14 @@ def report(r):
                      f"{v['equivalent_same_dt_s'] * 1e3:.3f} ms at dt 1e-5 "
                      f"({v['ratio_same_dt']:.1f}x)")
     lines += [
-        (f"Start-up: first call compiles in {s['first_call_compile_simulate_s']:.1f} s "
-        f"(simulate), {s['first_call_compile_batch_s']:.1f} s (batch); warm "
-        f"`servotwin simulate ehsa` {s['warm_servotwin_simulate_ehsa_wall_s']:.2f} s wall "
-        "(target <= 2 s)"),
+        (f"Start-up: first call {s['first_call_compile_simulate_s']:.2f} s (simulate), "
+        f"{s['first_call_compile_batch_s']:.2f} s more (batch); warm "
+        f"`servotwin simulate ehsa` {s['warm_servotwin_simulate_ehsa_wall_s']:.2f} s wall"),
+        (f"Fresh install (empty numba cache): first `servotwin simulate ehsa` "
+        f"{s['first_servotwin_simulate_ehsa_wall_s']:.2f} s wall (target <= 2 s), first "
+        f"`servotwin paper` {s['first_servotwin_paper_wall_s']:.2f} s (target <= 8 s), "
+        f"first 4,000-run batch {s['first_4000_run_batch_s']:.2f} s (target <= 2 s; "
+        f"{s['first_4000_run_batch_process_wall_s']:.2f} s with the new process)"),
     ]
     if "monte_carlo" in r:
         mc = r["monte_carlo"]

@@ -40,17 +40,17 @@ in one compiled loop. `state()` / `Monitor.restore()` save and restore everythin
 dict of floats (JSON-ready).
 """
 
+import ctypes
 import functools
 import math
 
-import numba
 import numpy as np
 import scipy.optimize
 import scipy.stats
-from numba import njit
 
 from .equivalence import equivalent, rate_limit
 from .errors import ParameterError
+from .models.core import address, check_fields, lib
 from .models.msd import discretise, matrices
 
 # Detector flags, as bits of the integer update() returns.
@@ -78,150 +78,10 @@ W0, L0, POLE0 = _I["w0"], _I["l0"], _I["pole_a0"]
 EQ_Y, EQ_F, CREL_M, JUMP_STEP = _I["eq_y"], _I["eq_f"], _I["crel_m"], _I["jump"]
 INV_SIGMA, K_REF, H, C = _I["inv_sigma"], _I["k"], _I["h"], _I["c"]
 B0, BV, BJ, DECAY, INV_DT = (_I[n] for n in ("bound0", "bound_v", "bound_j", "decay", "inv_dt"))
-# A fast increment larger than JUMP times the previous one is a step: a sine or a ramp
-# changes its increment by far less from one sample to the next.
-JUMP = 4.0
+check_fields("monitor", FIELDS)  # the C core's recurrence (core/monitor.h) reads s by position
+# A fast increment larger than JUMP (core/monitor.c) times the previous one is a step: a
+# sine or a ramp changes its increment by far less from one sample to the next.
 JUMP_RATE = 2.0  # x the servo's rate limit: a command it cannot follow as a ramp
-
-
-@njit(cache=True, inline="always")
-def _predict(x, v, y0, y, f0, f, dprev, s):
-    """The MSD from the previous sample to this one: (x, v, increment of y)."""
-    d = y - y0
-    if abs(d) > s[JUMP_STEP] and abs(d) > JUMP * abs(dprev):
-        # Held at y0 until the sample, then the jump: its rate is an impulse Crel*d on v.
-        xn = s[0] * x + s[1] * v + (s[4] + s[5]) * y0 + s[6] * f0 + s[7] * f
-        vn = s[2] * x + s[3] * v + (s[8] + s[9]) * y0 + s[10] * f0 + s[11] * f + s[CREL_M] * d
-    else:
-        xn = s[0] * x + s[1] * v + s[4] * y0 + s[5] * y + s[6] * f0 + s[7] * f
-        vn = s[2] * x + s[3] * v + s[8] * y0 + s[9] * y + s[10] * f0 + s[11] * f
-    return xn, vn, d
-
-
-@njit(cache=True, inline="always")
-def _envelopes(ev, ej, d, dprev, decay, inv_dt):
-    """The command's activity after one increment d: the rate envelope ev [m/s] (the
-    largest |rate| lately, decaying) and the rate-change sum ej [m/s] (the recent
-    changes of rate, decaying), which bound the model error the equivalent leaves."""
-    ev = max(abs(d) * inv_dt, ev * decay)
-    ej = ej * decay + abs(d - dprev) * inv_dt
-    return ev, ej
-
-
-@njit(cache=True, inline="always")
-def _laguerre(phi, u, s):
-    """Advance the Laguerre functions `phi` (in place) by one sample of the command rate
-    u [m/s]; return the model error they predict, sum of w_j phi_j [m]. Stage 1 is
-    sqrt(1 - a^2)/(1 - a/z), each next one the all-pass (1/z - a)/(1 - a/z) of the last."""
-    corr = 0.0
-    for pole in range(2):
-        a = s[POLE0 + pole]
-        if a == 0.0:
-            continue
-        base = pole * LAGUERRE
-        old = phi[base]
-        new = a * old + math.sqrt(1.0 - a * a) * u
-        phi[base] = new
-        corr += s[W0 + base] * new
-        for j in range(1, LAGUERRE):
-            prev_old, prev_new = old, new
-            old = phi[base + j]
-            new = a * old + prev_old - a * prev_new
-            phi[base + j] = new
-            corr += s[W0 + base + j] * new
-    return corr
-
-
-@njit(cache=True, inline="always")
-def _excess(r, ev, ej, s):
-    """The residual beyond the calibrated model-error bound, in sigmas."""
-    bound = s[B0] + s[BV] * ev + s[BJ] * ej
-    e = abs(r) - bound
-    if e <= 0.0:
-        return 0.0
-    return math.copysign(e, r) * s[INV_SIGMA]
-
-
-@njit(cache=True, inline="always")
-def _finite(y, z, f):
-    return math.isfinite(y) and math.isfinite(z) and math.isfinite(f)
-
-
-@njit(cache=True, inline="always")
-def _advance(s, y, z, f):
-    """One sample: advance the prediction to it, test the residual; (residual, flags).
-    A sample not all finite is refused: (nan, INVALID), the state untouched."""
-    if not _finite(y, z, f):
-        return math.nan, INVALID
-    corr = 0.0
-    if s[STARTED] == 0.0:
-        # Start at the static equilibrium of the first command and load: the servo is
-        # taken to be settled when monitoring begins (not at the noisy first reading).
-        s[X] = s[EQ_Y] * y + s[EQ_F] * f
-        s[V] = 0.0
-        s[STARTED] = 1.0
-    else:
-        dprev = s[DY]
-        s[X], s[V], s[DY] = _predict(s[X], s[V], s[Y], y, s[F], f, dprev, s)
-        s[EV], s[EJ] = _envelopes(s[EV], s[EJ], s[DY], dprev, s[DECAY], s[INV_DT])
-        corr = _laguerre(s[L0:L0 + 2 * LAGUERRE], s[DY] * s[INV_DT], s)
-    s[Y] = y
-    s[F] = f
-    r = z - s[X] - corr
-    u = _excess(r, s[EV], s[EJ], s)
-    gp = max(0.0, s[GP] + u - s[K_REF])
-    gm = max(0.0, s[GM] - u - s[K_REF])
-    s[GP] = gp
-    s[GM] = gm
-    flags = 0
-    if abs(u) > s[C]:
-        flags |= 1
-    if gp > s[H]:
-        flags |= 2
-    if gm > s[H]:
-        flags |= 4
-    if flags != 0 and s[ALARM] == 0.0:
-        s[FIRST] = s[N]
-    s[ALARM] = float(int(s[ALARM]) | flags)
-    s[N] += 1.0
-    return r, flags
-
-
-@njit(cache=True)
-def _hold(s):
-    """One sample with no usable reading: the prediction advances on the inputs held
-    from the last good sample; nothing is tested."""
-    if s[STARTED] == 0.0:
-        return
-    dprev = s[DY]
-    s[X], s[V], s[DY] = _predict(s[X], s[V], s[Y], s[Y], s[F], s[F], dprev, s)
-    s[EV], s[EJ] = _envelopes(s[EV], s[EJ], s[DY], dprev, s[DECAY], s[INV_DT])
-    _laguerre(s[L0:L0 + 2 * LAGUERRE], 0.0, s)
-    s[N] += 1.0
-
-
-@njit(cache=True)
-def _update(s, y, z, f):
-    return _advance(s, y, z, f)
-
-
-@njit(cache=True)
-def _activity(y, decay, inv_dt, ev, ej):
-    """The envelopes the monitor keeps (_envelopes), at every sample of the command y."""
-    dprev = 0.0
-    for k in range(1, y.shape[0]):
-        d = y[k] - y[k - 1]
-        ev[k], ej[k] = _envelopes(ev[k - 1], ej[k - 1], d, dprev, decay, inv_dt)
-        dprev = d
-
-
-@njit(cache=True)
-def _features(y, s, out):
-    """The Laguerre functions (_laguerre) at every sample of the command y, weights 1."""
-    phi = np.zeros(2 * LAGUERRE)
-    for k in range(1, y.shape[0]):
-        _laguerre(phi, (y[k] - y[k - 1]) * s[INV_DT], s)
-        out[k] = phi
 
 
 def model_error_features(ComC, dt, poles):
@@ -233,7 +93,7 @@ def model_error_features(ComC, dt, poles):
     s[INV_DT] = 1.0 / dt
     s[POLE0:POLE0 + 2] = [math.exp(-p * dt) for p in poles]
     out = np.zeros((len(y), 2 * LAGUERRE))
-    _features(y, s, out)
+    lib.st_monitor_features(len(y), address(y), address(s), address(out))
     return out
 
 
@@ -243,65 +103,9 @@ def activity(ComC, dt, decay_time):
     the model error is linear in (servotwin.calibrate)."""
     y = np.ascontiguousarray(ComC, dtype=np.float64)
     ev, ej = np.zeros_like(y), np.zeros_like(y)
-    _activity(y, math.exp(-dt / decay_time), 1.0 / dt, ev, ej)
+    lib.st_monitor_activity(len(y), address(y), math.exp(-dt / decay_time), 1.0 / dt,
+                            address(ev), address(ej))
     return ev, ej
-
-
-@njit(cache=True)
-def _first_bad(y, z, f):
-    """The index of the first sample not all finite, or -1."""
-    load = f.shape[0] > 0
-    for k in range(y.shape[0]):
-        if not _finite(y[k], z[k], f[k] if load else 0.0):
-            return k
-    return -1
-
-
-@njit(cache=True)
-def _replay(s, y, z, f, residual, flags):
-    """_advance over arrays, the state held in locals (registers) through the loop.
-    An empty `f` is no load: not read at all, which saves a third of the memory traffic.
-    The samples are all finite (replay checks them first)."""
-    n = y.shape[0]
-    load = f.shape[0] > 0
-    start = 0
-    if n > 0 and s[STARTED] == 0.0:
-        residual[0], flags[0] = _advance(s, y[0], z[0], -f[0] if load else 0.0)
-        start = 1
-    inv, kk, h, c = s[INV_SIGMA], s[K_REF], s[H], s[C]
-    x, v, y0, f0, gp, gm, dy = s[X], s[V], s[Y], s[F], s[GP], s[GM], s[DY]
-    ev, ej, decay, inv_dt = s[EV], s[EJ], s[DECAY], s[INV_DT]
-    phi = s[L0:L0 + 2 * LAGUERRE].copy()
-    filtered = s[POLE0] != 0.0 or s[POLE0 + 1] != 0.0
-    alarm = int(s[ALARM])
-    first = s[FIRST]
-    count = s[N]
-    for k in range(start, n):
-        yk = y[k]
-        fk = -f[k] if load else 0.0
-        dprev = dy
-        x, v, dy = _predict(x, v, y0, yk, f0, fk, dprev, s)
-        ev, ej = _envelopes(ev, ej, dy, dprev, decay, inv_dt)
-        y0 = yk
-        f0 = fk
-        r = z[k] - x
-        if filtered:
-            r -= _laguerre(phi, dy * inv_dt, s)
-        u = _excess(r, ev, ej, s)
-        gp = max(0.0, gp + u - kk)
-        gm = max(0.0, gm - u - kk)
-        fl = int(abs(u) > c) | (int(gp > h) << 1) | (int(gm > h) << 2)
-        residual[k] = r
-        flags[k] = fl
-        if fl != 0 and alarm == 0:
-            first = count + (k - start)
-        alarm |= fl
-    s[X], s[V], s[Y], s[F], s[GP], s[GM], s[DY] = x, v, y0, f0, gp, gm, dy
-    s[EV], s[EJ] = ev, ej
-    s[L0:L0 + 2 * LAGUERRE] = phi
-    s[ALARM] = float(alarm)
-    s[FIRST] = first
-    s[N] = count + (n - start)
 
 
 @functools.lru_cache(maxsize=64)
@@ -481,21 +285,22 @@ class Monitor:
         CUSUM_HIGH, CUSUM_LOW (0: no alarm on this sample). A sample that is not three
         finite numbers is refused (ParameterError) and the monitor left as it was: call
         hold() to let the prediction pass the sample's time."""
+        r = ctypes.c_double()
         try:
-            r, flags = _update(self._s, ComC, XJ, -FR)
-        except (numba.core.errors.TypingError, TypeError):
+            flags = lib.st_monitor_update(address(self._s), ComC, XJ, -FR, ctypes.byref(r))
+        except (ctypes.ArgumentError, TypeError):
             raise ParameterError(f"monitor update: ComC = {ComC!r}, XJ = {XJ!r}, FR = "
                                  f"{FR!r}: each must be a number (m, m, N)") from None
         if flags == INVALID:
             raise ParameterError(f"monitor update: ComC = {ComC!r}, XJ = {XJ!r}, FR = "
                                  f"{FR!r}: a sample must be finite numbers; refused, the "
                                  "monitor's state unchanged")
-        return r, flags
+        return r.value, flags
 
     def hold(self):
         """Let one sample's time pass without a reading (a refused or lost sample): the
         prediction advances on the last good command and load; nothing is tested."""
-        _hold(self._s)
+        lib.st_monitor_hold(address(self._s))
 
     def replay(self, ComC, XJ, FR=None, out=None):
         """Whole arrays at once (continuing from the current state):
@@ -514,12 +319,14 @@ class Monitor:
                 and residual.shape == flags.shape == y.shape):
             raise ParameterError(f"replay: out must be a float64 and a uint8 array of "
                                  f"shape {y.shape}")
-        bad = _first_bad(y, z, f)
+        load = None if FR is None else address(f)
+        bad = lib.st_monitor_first_bad(len(y), address(y), address(z), load)
         if bad >= 0:
             raise ParameterError(f"replay: sample {bad} (ComC = {y[bad]!r}, XJ = {z[bad]!r}"
                                  f"{'' if FR is None else f', FR = {f[bad]!r}'}) is not "
                                  "finite; refused, the monitor's state unchanged")
-        _replay(self._s, y, z, f, residual, flags)
+        lib.st_monitor_replay(address(self._s), len(y), address(y), address(z), load,
+                              address(residual), address(flags, np.uint8))
         return residual, flags
 
     # state ----------------------------------------------------------------------------

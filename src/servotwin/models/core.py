@@ -43,10 +43,17 @@ _SIGNATURES = {
     "st_ehsa_run": (_P, _P, _D, _L, _P, _P, _P, _L, _P, _P),
     "st_ema_rates": (_P, _P, _P, _I, _D, _P),
     "st_ema_run": (_P, _P, _D, _L, _P, _P, _P, _L, _P, _P),
+    "st_monitor_update": (_P, _D, _D, _D, _P),
+    "st_monitor_hold": (_P,),
+    "st_monitor_replay": (_P, _L, _P, _P, _P, _P, _P),
+    "st_monitor_first_bad": (_L, _P, _P, _P),
+    "st_monitor_activity": (_L, _P, _D, _D, _P, _P),
+    "st_monitor_features": (_L, _P, _P, _P),
 }
+_RETURNS = {"st_monitor_update": ctypes.c_int, "st_monitor_first_bad": ctypes.c_long}
 for _name, _args in _SIGNATURES.items():
     getattr(lib, _name).argtypes = _args
-    getattr(lib, _name).restype = None
+    getattr(lib, _name).restype = _RETURNS.get(_name)
 
 SLOTS = 12  # rk4.h ST_SLOTS: the rates, the algebraic signals, the active force last
 ACTIVE = 11
@@ -75,6 +82,15 @@ def check_layout(name, cls):
     if ours != layout(name):
         raise ImportError(f"servotwin's C core reads the {name.upper()} parameters as "
                           f"{' '.join(layout(name))}, the package has {' '.join(ours)}: "
+                          "reinstall servotwin (`pip install .`) to rebuild the core")
+
+
+def check_fields(name, fields):
+    """Refuse a state array whose layout (field names in order) the core reads
+    differently."""
+    if list(fields) != layout(name):
+        raise ImportError(f"servotwin's C core lays out the {name} state as "
+                          f"{' '.join(layout(name))}, the package as {' '.join(fields)}: "
                           "reinstall servotwin (`pip install .`) to rebuild the core")
 
 
