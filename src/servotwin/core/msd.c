@@ -58,55 +58,58 @@ void st_msd_run(const double *Ad, const double *B0, const double *B1, double kic
     }
 }
 
-/* The inputs (y, dy, F) at time t as right and left limits. */
-static void inputs(const double *command, int command_parts, const double *load,
-                   int load_parts, double t, double *ur, double *ul)
-{
-    double c[4], f[4];
-    st_signal_sample(command, command_parts, t, c);
-    st_signal_sample(load, load_parts, t, f);
-    ur[0] = c[0];
-    ur[1] = c[2];
-    ur[2] = -f[0];
-    ul[0] = c[1];
-    ul[1] = c[3];
-    ul[2] = -f[1];
-}
+#define ST_CHUNK 512 /* steps whose inputs are sampled at a time: 36 kB, in L1 or L2 */
 
+/* The signals are sampled a chunk of steps at a time into small arrays, then the chunk
+ * is stepped as st_msd_run steps (the same numbers): the recurrence's loop stays as
+ * tight as on inputs sampled beforehand. */
 void st_msd_simulate(const double *coef, double dt, long n, long every,
                      const double *command, int command_parts, const double *load,
-                     int load_parts, const double *x0, double *t, double *y, double *F,
-                     double *x, double *v)
+                     int load_parts, const double *x0, double *restrict t,
+                     double *restrict y, double *restrict F, double *restrict x,
+                     double *restrict v)
 {
     double M = coef[0], Kass = coef[1], Krel = coef[2], Crel = coef[3], Cass = coef[4];
     double A[4] = {0.0, 1.0, -(Kass + Krel) / M, -(Cass + Crel) / M};
     double B[6] = {0.0, 0.0, 0.0, Krel / M, Crel / M, 1.0 / M};
-    double Ad[4], B0[6], B1[6], ur[3], ul[3], next[3];
+    double Ad[4], B0[6], B1[6];
+    /* Command value and rate, load value, as right and left limits; the load's rate
+     * is not an input of the MSD. */
+    double yr[ST_CHUNK + 1], yl[ST_CHUNK + 1], dyr[ST_CHUNK + 1], dyl[ST_CHUNK + 1];
+    double fr[ST_CHUNK + 1], fl[ST_CHUNK + 1], unused[2][ST_CHUNK + 1];
     double kick = Crel / M;
     st_msd_discretise(A, B, dt, Ad, B0, B1);
-    inputs(command, command_parts, load, load_parts, 0.0, ur, ul);
-    double xs = x0[0], vs = x0[1] + kick * (ur[0] - ul[0]);
+    st_signal_fill(command, command_parts, 0, 1, dt, yr, yl, dyr, dyl);
+    st_signal_fill(load, load_parts, 0, 1, dt, fr, fl, unused[0], unused[1]);
+    double xs = x0[0], vs = x0[1] + kick * (yr[0] - yl[0]);
     t[0] = 0.0;
-    y[0] = ur[0];
-    F[0] = ur[2];
+    y[0] = yr[0];
+    F[0] = -fr[0];
     x[0] = xs;
     v[0] = vs;
     long row = 1, countdown = every;
-    for (long k = 0; k < n; k++) {
-        double tk = (double)(k + 1) * dt;
-        inputs(command, command_parts, load, load_parts, tk, next, ul);
-        advance(Ad, B0, B1, ur, ul, kick * (next[0] - ul[0]), &xs, &vs);
-        ur[0] = next[0];
-        ur[1] = next[1];
-        ur[2] = next[2];
-        if (--countdown == 0) {
-            countdown = every;
-            t[row] = tk;
-            y[row] = ur[0];
-            F[row] = ur[2];
-            x[row] = xs;
-            v[row] = vs;
-            row++;
+    for (long k0 = 0; k0 < n; k0 += ST_CHUNK) {
+        long m = n - k0 < ST_CHUNK ? n - k0 : ST_CHUNK;
+        st_signal_fill(command, command_parts, k0 + 1, m, dt, yr + 1, yl + 1, dyr + 1,
+                       dyl + 1);
+        st_signal_fill(load, load_parts, k0 + 1, m, dt, fr + 1, fl + 1, unused[0],
+                       unused[1]);
+        for (long i = 0; i < m; i++) {
+            double ur[3] = {yr[i], dyr[i], -fr[i]};
+            double ul[3] = {yl[i + 1], dyl[i + 1], -fl[i + 1]};
+            advance(Ad, B0, B1, ur, ul, kick * (yr[i + 1] - ul[0]), &xs, &vs);
+            if (--countdown == 0) {
+                countdown = every;
+                t[row] = (double)(k0 + i + 1) * dt;
+                y[row] = yr[i + 1];
+                F[row] = -fr[i + 1];
+                x[row] = xs;
+                v[row] = vs;
+                row++;
+            }
         }
+        yr[0] = yr[m];
+        dyr[0] = dyr[m];
+        fr[0] = fr[m];
     }
 }

@@ -25,8 +25,10 @@ static double table_slope(const double *tt, const double *tv, long m, long seg)
     return (tv[seg + 1] - tv[seg]) / (tt[seg + 1] - tt[seg]);
 }
 
-static void table(const double *tt, const double *tv, long m, double t, double *s)
+static void table(const double *spec, const double *part, double t, double *s)
 {
+    long m = (long)part[2];
+    const double *tt = spec + (long)part[1], *tv = tt + m;
     long right = count_below(tt, m, t, 0);
     double value;
     if (right == 0)
@@ -60,48 +62,90 @@ static void chirp(const double *p, double t, double *s)
     s[3] += t > t0 ? rate : 0.0;
 }
 
+
+static void sine(const double *p, double t, double *s)
+{
+    double t0 = p[5];
+    if (t < t0)
+        return;
+    double phase = p[2] * (t - t0);
+    double value = p[1] * sin(phase), rate = p[1] * p[2] * cos(phase);
+    s[0] += value;
+    s[2] += rate;
+    s[1] += t > t0 ? value : 0.0;
+    s[3] += t > t0 ? rate : 0.0;
+}
+
+/* One part's value and rate at t added into s (signal.h, st_signal_sample). */
+static void add(const double *spec, const double *p, double t, double *s)
+{
+    double t0 = p[5];
+    switch ((int)p[0]) {
+    case ST_STEP:
+        s[0] += t >= t0 ? p[1] : 0.0;
+        s[1] += t > t0 ? p[1] : 0.0;
+        break;
+    case ST_RAMP: {
+        double value = p[1] * (t - t0 > 0.0 ? t - t0 : 0.0);
+        s[0] += value;
+        s[1] += value;
+        s[2] += t >= t0 ? p[1] : 0.0;
+        s[3] += t > t0 ? p[1] : 0.0;
+        break;
+    }
+    case ST_SINE:
+        sine(p, t, s);
+        break;
+    case ST_CHIRP:
+        chirp(p, t, s);
+        break;
+    case ST_TABLE:
+        table(spec, p, t, s);
+        break;
+    default:
+        break;
+    }
+}
+
 void st_signal_sample(const double *spec, int parts, double t, double *s)
 {
     s[0] = s[1] = s[2] = s[3] = 0.0;
+    for (int j = 0; j < parts; j++)
+        add(spec, spec + ST_PART * j, t, s);
+}
+
+void st_signal_fill(const double *spec, int parts, long k0, long m, double dt, double *vr,
+                    double *vl, double *rr, double *rl)
+{
+    for (long i = 0; i < m; i++)
+        vr[i] = vl[i] = rr[i] = rl[i] = 0.0;
     for (int j = 0; j < parts; j++) {
         const double *p = spec + ST_PART * j;
-        double t0 = p[5];
-        int right = t >= t0, left = t > t0;
-        switch ((int)p[0]) {
-        case ST_STEP:
-            s[0] += right ? p[1] : 0.0;
-            s[1] += left ? p[1] : 0.0;
-            break;
-        case ST_RAMP: {
-            double value = p[1] * (t - t0 > 0.0 ? t - t0 : 0.0);
-            s[0] += value;
-            s[1] += value;
-            s[2] += right ? p[1] : 0.0;
-            s[3] += left ? p[1] : 0.0;
-            break;
-        }
-        case ST_SINE: {
-            if (!right)
-                break;
-            double phase = p[2] * (t - t0);
-            double value = p[1] * sin(phase), rate = p[1] * p[2] * cos(phase);
-            s[0] += value;
-            s[2] += rate;
-            s[1] += left ? value : 0.0;
-            s[3] += left ? rate : 0.0;
-            break;
-        }
-        case ST_CHIRP:
-            chirp(p, t, s);
-            break;
-        case ST_TABLE: {
-            long m = (long)p[2];
-            const double *tt = spec + (long)p[1];
-            table(tt, tt + m, m, t, s);
-            break;
-        }
-        default:
-            break;
+        double t0 = p[5], a = p[1];
+        if ((int)p[0] == ST_STEP) { /* the common case, vectorised */
+            for (long i = 0; i < m; i++) {
+                double t = (double)(k0 + i) * dt;
+                vr[i] += t >= t0 ? a : 0.0;
+                vl[i] += t > t0 ? a : 0.0;
+            }
+        } else if ((int)p[0] == ST_RAMP) {
+            for (long i = 0; i < m; i++) {
+                double t = (double)(k0 + i) * dt;
+                double value = a * (t - t0 > 0.0 ? t - t0 : 0.0);
+                vr[i] += value;
+                vl[i] += value;
+                rr[i] += t >= t0 ? a : 0.0;
+                rl[i] += t > t0 ? a : 0.0;
+            }
+        } else {
+            for (long i = 0; i < m; i++) {
+                double s[4] = {0.0, 0.0, 0.0, 0.0};
+                add(spec, p, (double)(k0 + i) * dt, s);
+                vr[i] += s[0];
+                vl[i] += s[1];
+                rr[i] += s[2];
+                rl[i] += s[3];
+            }
         }
     }
 }

@@ -24,4 +24,10 @@ enum { ST_STEP = 1, ST_RAMP = 2, ST_SINE = 3, ST_CHIRP = 4, ST_TABLE = 5 };
  * s[3] rate left. */
 void st_signal_sample(const double *spec, int parts, double t, double *s);
 
+/* The same at the m grid times t_i = (k0 + i) dt, i < m, into four arrays: vr, vl the
+ * value as right and left limits, rr, rl the rate. Part by part over all the times, so
+ * that the loops over the times vectorise. */
+void st_signal_fill(const double *spec, int parts, long k0, long m, double dt, double *vr,
+                    double *vl, double *rr, double *rl);
+
 #endif
