@@ -23,6 +23,24 @@ static inline double st_sign(double x)
     return x > 0.0 ? 1.0 : (x < 0.0 ? -1.0 : 0.0);
 }
 
+/* t - p and t + p, the operation left out when p is zero and t is not: t -+ (+-0) is t,
+ * bit for bit, so the value is the same, but it no longer waits on p (a gain or a load
+ * that is zero, the paper's GAD, GAS, Kaer, FR, friction): the branch, predicted, takes
+ * the operation off the step's chain of latencies. */
+static inline double st_minus(double t, double p)
+{
+    if (p == 0.0 && t != 0.0)
+        return t;
+    return t - p;
+}
+
+static inline double st_plus(double t, double p)
+{
+    if (p == 0.0 && t != 0.0)
+        return t;
+    return t + p;
+}
+
 /* The rate of a saturating integrator: zero at a stop while pushing into it, so the
  * state stays there until the drive reverses. */
 static inline double st_gate(double x, double rate, double limit)

@@ -143,7 +143,8 @@ static inline __attribute__((always_inline)) void
 rates(const double *x, const double *u, const consts *K, int stuck, double fdir, double *r)
 {
     double XS = x[0], VS = x[1], PJ = x[2], XJ = x[3], DXJ = x[4];
-    double cor_raw = K->GAP * (u[0] - XJ) + K->GAD * (u[1] - DXJ) - K->GAS * DXJ;
+    double cor_raw = st_minus(st_plus(K->GAP * (u[0] - XJ), K->GAD * (u[1] - DXJ)),
+                              K->GAS * DXJ);
     double cor = st_clip(cor_raw, K->CorM);
     double target = K->target * cor;
     double xs, dXS = 0.0, dVS = 0.0, pj, pstar, dPJ;
@@ -176,7 +177,7 @@ rates(const double *x, const double *u, const consts *K, int stuck, double fdir,
         pj = linear_pressure(K, xs, pstar, DXJ);
         dPJ = 0.0;
     }
-    double active = K->AJ * pj - K->CJ * DXJ - K->Kaer * XJ - u[2];
+    double active = st_minus(st_minus(K->AJ * pj - K->CJ * DXJ, K->Kaer * XJ), u[2]);
     r[0] = dXS;
     r[1] = dVS;
     r[2] = dPJ;
@@ -194,7 +195,7 @@ rates(const double *x, const double *u, const consts *K, int stuck, double fdir,
     }
     double ff = K->karnopp ? st_karnopp(active, DXJ, K->FSJ, K->FDJ, K->DV) : K->FDJ * fdir;
     r[3] = DXJ;
-    r[4] = (active - ff) * K->imj;
+    r[4] = st_minus(active, ff) * K->imj;
 }
 
 void st_ehsa_rates(const double *P, const double *x, const double *u, int stuck,

@@ -101,18 +101,18 @@ rates(const double *x, const double *u, const consts *K, int stuck, double fdir,
 {
     double I = x[0], XM = x[1], VM = x[2], XJ = x[3], DXJ = x[4];
     double vm = K->rigid ? DXJ : VM;
-    double uc = K->GAP * (u[0] - XJ) + K->GAD * (u[1] - DXJ) - K->GAS * DXJ;
+    double uc = st_minus(st_plus(K->GAP * (u[0] - XJ), K->GAD * (u[1] - DXJ)), K->GAS * DXJ);
     double d[5];
     drive(K, I, uc, vm * K->itg, d);
     double force = K->force * d[3];
     double active, imass, dVM;
     if (K->rigid) { /* the rotor rides on the surface: XM, VM follow XJ, DXJ */
-        active = force - (K->loss + K->CJ) * DXJ - K->Kaer * XJ - u[2];
+        active = st_minus(st_minus(force - (K->loss + K->CJ) * DXJ, K->Kaer * XJ), u[2]);
         imass = K->imass;
         dVM = 0.0;
     } else {
         double ft = st_backlash(XM - XJ, VM - DXJ, 0.5 * K->BL, K->KT, K->CT);
-        active = ft - K->CJ * DXJ - K->Kaer * XJ - u[2];
+        active = st_minus(st_minus(ft - K->CJ * DXJ, K->Kaer * XJ), u[2]);
         imass = K->imj;
         dVM = (force - K->loss * VM - ft) * K->irotor;
     }
@@ -131,7 +131,7 @@ rates(const double *x, const double *u, const consts *K, int stuck, double fdir,
         return;
     }
     double ff = K->karnopp ? st_karnopp(active, DXJ, K->FSJ, K->FDJ, K->DV) : K->FDJ * fdir;
-    double acc = (active - ff) * imass;
+    double acc = st_minus(active, ff) * imass;
     r[2] = K->rigid ? acc : dVM;
     r[3] = DXJ;
     r[4] = acc;
