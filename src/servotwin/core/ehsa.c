@@ -62,44 +62,31 @@ static inline __attribute__((always_inline)) void constants(const double *P, con
     K->block = K->leak * P[EHSA_PSR];
 }
 
-/* p limited to PSR on the side of the spool's opening xs (xs != 0): s min(s p, PSR)
- * with s = sgn(xs), written as the one min or max it is (multiplying by +-1 is exact),
- * off the step's critical path two multiplications. */
-static inline double spool_side(double xs, double p, double PSR)
-{
-    return xs > 0.0 ? st_min(p, PSR) : -st_min(-p, PSR);
-}
-
-/* PJ of the linear law, incompressible. The limit PSR bounds the pressure the supply
- * can push on the spool's side: while the surface moves with the spool, PJ = P* up to
- * PSR that way. When the surface stands or moves against the spool (a load
- * back-driving it, or a closed spool), the spool's own pressure GP XS is bounded by PSR
- * but the flow term is not: the fluid the surface pushes through the valve meets the
- * valve's resistance GP/GQ, whatever the pressure it takes. */
+/* PJ of the linear law, incompressible, with the supply's limit (docs/models.md).
+ * On the spool's side (s = sgn XS) the supply cannot push PJ past PSR: a P* beyond it
+ * rests on PSR, as in the paper. But the supply bounds only the valve's source, the
+ * blocked-port pressure GP XS: a load that back-drives the surface pushes the fluid
+ * back through the valve's resistance GP/GQ, at a pressure above PSR. So when P*
+ * passes PSR, PJ is the pressure with the source limited to PSR if that stays above
+ * PSR, else PSR. The opposite side is not limited (no supply pushes there). */
 static inline double linear_pressure(const consts *K, double xs, double pstar, double DXJ)
 {
-    if (xs * DXJ > 0.0)
-        return spool_side(xs, pstar, K->PSR);
-    return st_clip(K->px * xs, K->PSR) - K->pv * DXJ;
+    double s = st_sign(xs);
+    if (s * pstar <= K->PSR)
+        return pstar;
+    double above = st_clip(K->px * xs, K->PSR) - K->pv * DXJ;
+    return s * above >= K->PSR ? above : s * K->PSR;
 }
 
-/* PJ and dPJ/dt of the linear law, compressible, limited as linear_pressure is: while
- * the surface moves with the spool the pressure is a saturating integrator at PSR on
- * the spool's side; otherwise the spool's blocked-port pressure is bounded by PSR (its
- * flow term by leak PSR) and the pressure the surface pushes is not. */
+/* PJ and dPJ/dt of the linear law, compressible: PJ a saturating integrator within
+ * +-PSR (docs/models.md: a load past stall is the orifice law's to model). */
 static inline double linear_capacity(const consts *K, double xs, double PJ, double DXJ,
                                      double *dPJ)
 {
-    if (xs * DXJ > 0.0) {
-        double s = st_sign(xs);
-        double pj = spool_side(xs, PJ, K->PSR);
-        double rate = K->cap * (K->GQ * xs - K->leak * pj - K->AJ * DXJ);
-        *dPJ = (s * pj >= K->PSR && s * rate > 0.0) ? 0.0 : rate;
-        return pj;
-    }
-    double drive = st_clip(K->GQ * xs, K->block);
-    *dPJ = K->cap * (drive - K->leak * PJ - K->AJ * DXJ);
-    return PJ;
+    double pj = st_clip(PJ, K->PSR);
+    double flow = K->GQ * xs - K->leak * pj - K->AJ * DXJ;
+    *dPJ = st_gate(pj, K->cap * flow, K->PSR);
+    return pj;
 }
 
 /* The PJ at which the orifice law passes the flow q + CLK PJ (q = AJ DXJ).
@@ -218,10 +205,8 @@ step(const consts *K, int borello, double *x, const double *ur, const double *um
     int stuck = rk4(x, ur + 3 * k, um + 3 * k, ul + 3 * (k + 1), h, K, borello, K->FSJ, xn,
                     r1, &fdir);
     st_end_stop(&xn[0], &xn[1], K->XSM);
-    if (!K->orifice && r1[7] * r1[3] > 0.0) {
-        /* The linear law's saturating integrator on the spool's side (linear_capacity). */
-        xn[2] = spool_side(r1[7], xn[2], K->PSR);
-    }
+    if (!K->orifice) /* the linear law's pressure limit (linear_capacity) */
+        xn[2] = st_clip(xn[2], K->PSR);
     st_end_stop(&xn[3], &xn[4], K->XJM);
     if (borello)
         xn[4] = st_halt(xn[4], fdir);
