@@ -8,15 +8,16 @@
 
 #include <math.h>
 
-/* x limited to [-limit, limit] (limit may be inf). */
+/* max and min as Python's (and numba's): the first argument unless the second is
+ * strictly larger (smaller), so a NaN first argument passes on. */
+static inline double st_max(double a, double b) { return b > a ? b : a; }
+static inline double st_min(double a, double b) { return b < a ? b : a; }
+
+/* x limited to [-limit, limit] (limit may be inf); a NaN stays NaN. */
 static inline double st_clip(double x, double limit)
 {
-    double lo = x > -limit ? x : -limit;
-    return lo < limit ? lo : limit;
+    return st_min(st_max(x, -limit), limit);
 }
-
-static inline double st_max(double a, double b) { return a > b ? a : b; }
-static inline double st_min(double a, double b) { return a < b ? a : b; }
 
 static inline double st_sign(double x)
 {

@@ -42,9 +42,19 @@ static inline void advance(const double *Ad, const double *B0, const double *B1,
     *v = vn;
 }
 
-void st_msd_run(const double *Ad, const double *B0, const double *B1, double kick, long n,
-                const double *u_right, const double *u_left, const double *x0, double *out)
+void st_msd_run(const double *Ad_, const double *B0_, const double *B1_, double kick, long n,
+                const double *u_right, const double *u_left, const double *x0,
+                double *restrict out)
 {
+    /* Local copies: the loop's stores to out cannot change them, so they stay in
+     * registers. */
+    double Ad[4], B0[6], B1[6];
+    for (int j = 0; j < 4; j++)
+        Ad[j] = Ad_[j];
+    for (int j = 0; j < 6; j++) {
+        B0[j] = B0_[j];
+        B1[j] = B1_[j];
+    }
     double x = x0[0];
     double v = x0[1] + kick * (u_right[0] - u_left[0]);
     out[0] = x;

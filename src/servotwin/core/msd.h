@@ -26,14 +26,16 @@ void st_msd_discretise(const double *A, const double *B, double dt, double *Ad,
  * arrays of (y, dy, F) as right and left limits; x0 (x, v) the state at rest before
  * any jump at t = 0; out gets (n+1) x 2 of (x, v). */
 void st_msd_run(const double *Ad, const double *B0, const double *B1, double kick, long n,
-                const double *u_right, const double *u_left, const double *x0, double *out);
+                const double *u_right, const double *u_left, const double *x0,
+                double *restrict out);
 
 /* A whole run of n steps of dt from x0 with the command (the wall y) and the load FR
  * (F = -FR) sampled inside the loop (signal.h), every `every`-th sample kept: t, y, F,
  * x and v each get n / every + 1 values. */
 void st_msd_simulate(const double *coef, double dt, long n, long every,
                      const double *command, int command_parts, const double *load,
-                     int load_parts, const double *x0, double *t, double *y, double *F,
-                     double *x, double *v);
+                     int load_parts, const double *x0, double *restrict t,
+                     double *restrict y, double *restrict F, double *restrict x,
+                     double *restrict v);
 
 #endif
