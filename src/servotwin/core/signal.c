@@ -76,7 +76,7 @@ static void sine(const double *p, double t, double *s)
     s[3] += t > t0 ? rate : 0.0;
 }
 
-/* One part's value and rate at t added into s (signal.h, st_signal_sample). */
+/* One part's value (right, left limits) and rate (right, left) at t added into s[0..3]. */
 static void add(const double *spec, const double *p, double t, double *s)
 {
     double t0 = p[5];
@@ -105,13 +105,6 @@ static void add(const double *spec, const double *p, double t, double *s)
     default:
         break;
     }
-}
-
-void st_signal_sample(const double *spec, int parts, double t, double *s)
-{
-    s[0] = s[1] = s[2] = s[3] = 0.0;
-    for (int j = 0; j < parts; j++)
-        add(spec, spec + ST_PART * j, t, s);
 }
 
 void st_signal_fill(const double *spec, int parts, long k0, long m, double dt, double *vr,

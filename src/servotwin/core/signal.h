@@ -20,13 +20,9 @@
 #define ST_PART 6
 enum { ST_STEP = 1, ST_RAMP = 2, ST_SINE = 3, ST_CHIRP = 4, ST_TABLE = 5 };
 
-/* The signal's value and rate at t: s[0] value right, s[1] value left, s[2] rate right,
- * s[3] rate left. */
-void st_signal_sample(const double *spec, int parts, double t, double *s);
-
-/* The same at the m grid times t_i = (k0 + i) dt, i < m, into four arrays: vr, vl the
- * value as right and left limits, rr, rl the rate. Part by part over all the times, so
- * that the loops over the times vectorise. */
+/* The signal's value and rate at the m grid times t_i = (k0 + i) dt, i < m, into four
+ * arrays: vr, vl the value as right and left limits, rr, rl the rate. Part by part over
+ * all the times, so that the loops over the times vectorise. */
 void st_signal_fill(const double *spec, int parts, long k0, long m, double dt, double *vr,
                     double *vl, double *rr, double *rl);
 

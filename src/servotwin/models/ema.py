@@ -72,7 +72,8 @@ def run(P, x0, h, u_right, u_mid, u_left, stride, out, counts):
     FR) are sampled at each step's start (right limit), middle and end (left limit).
     Every `stride`-th sample goes to `out`; `counts` gets the steps at each limit; the
     final state goes back into `x0`, so that a run can continue in segments."""
-    full.run(lib.st_ema_run, P, x0, h, u_right, u_mid, u_left, stride, out, counts)
+    full.run(lib.st_ema_run, P, x0, h, u_right, u_mid, u_left, stride, out, counts,
+             len(CHANNELS), len(LIMITS))
 
 
 def initial_state(p, XJ=0.0):
