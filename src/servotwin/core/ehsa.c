@@ -72,7 +72,7 @@ static inline __attribute__((always_inline)) void constants(const double *P, con
 static inline double linear_pressure(const consts *K, double xs, double pstar, double DXJ)
 {
     double s = st_sign(xs);
-    if (s * pstar <= K->PSR)
+    if (!(s * pstar > K->PSR)) /* (not >: a P* that overflows goes on, to be caught) */
         return pstar;
     double above = st_clip(K->px * xs, K->PSR) - K->pv * DXJ;
     return s * above >= K->PSR ? above : s * K->PSR;
@@ -195,6 +195,28 @@ void st_ehsa_rates(const double *P, const double *x, const double *u, int stuck,
 
 ST_RK4(rk4, rates, consts)
 
+/* The states just after a jump `jump` [m] of the command: the derivative term
+ * GAD dErr/dt carries the impulse GAD jump [A*s] (as the mass-spring-damper's damper
+ * Crel does), which moves the first integrator it reaches: the spool (XS or VS), or with
+ * an instant valve PJ (compressible) or DXJ. A finite CorM passes none of it, nor, with
+ * an instant valve, a finite XSM or PSR. */
+static inline void kick(const consts *K, double *x, double jump)
+{
+    if (jump == 0.0 || K->GAD == 0.0 || K->CorM != INFINITY)
+        return;
+    double m = K->target * K->GAD * jump; /* impulse of the spool's target [m*s] */
+    if (K->second_order && K->WSV != INFINITY)
+        x[1] = x[1] + K->w2 * m;
+    else if (!K->second_order && K->TSV > 0.0)
+        x[0] = st_clip(x[0] + m * K->itsv, K->XSM);
+    else if (K->XSM != INFINITY || K->PSR != INFINITY) /* an instant spool's impulse: clipped */
+        return;
+    else if (K->compressible)
+        x[2] = x[2] + K->cap * K->GQ * m;
+    else
+        x[4] = x[4] + K->AJ * K->px * m * K->imj;
+}
+
 /* Step k: one Runge-Kutta 4 step of h from x, then the stops; r1 gets the rates at the
  * start (what a record of sample k shows). Returns whether the surface stuck. */
 static inline __attribute__((always_inline)) int
@@ -266,6 +288,7 @@ steps(const consts *K, double *x, double h, long n, const double *ur, const doub
     long long c[ST_EHSA_LIMITS] = {0};
     long row = 0, next = 0;
     for (long k = 0; k < n; k++) {
+        kick(K, x, ur[3 * k] - ul[3 * k]);
         double XJ = x[3], DXJ = x[4];
         int stuck = step(K, borello, x, ur, um, ul, k, h, r1);
         if (row < rows && k == next) { /* no division per step */

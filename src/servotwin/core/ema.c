@@ -62,7 +62,8 @@ static inline __attribute__((always_inline)) void constants(const double *P, con
     K->ir = 1.0 / P[EMA_R];
 }
 
-/* U before its limit, U, I before its limit, I and dI/dt (into d[0..4]) for the demand
+/* U before its limit, the terminal voltage U, I before its limit, I and dI/dt (into
+ * d[0..4]) for the demand
  * uc [V] at motor speed wm [rad/s]. Both laws are evaluated and one is picked: a branch
  * between them costs more than the few operations of the other. */
 static inline void drive(const consts *K, double I, double uc, double wm, double *d)
@@ -80,16 +81,20 @@ static inline void drive(const consts *K, double I, double uc, double wm, double
     double i = st_clip(I, K->ISAT);
     double u_raw = a - K->KI * i;
     double u = st_clip(u_raw, K->VSAT);
-    double dI = st_gate(i, (u - K->R * i - emf) * K->il, K->ISAT);
+    double i0_lim = st_clip(i0, K->ISAT);
+    double free = (u - K->R * i - emf) * K->il;
+    double dI = st_gate(i, free, K->ISAT);
+    /* What reaches the motor's terminals: the drive's voltage while the current follows
+     * it, R I + KE wM while the current limit holds I (the drive then gives no more). */
     if (K->L == 0.0) {
         d[0] = u0_raw;
-        d[1] = u0;
+        d[1] = i0_lim == i0 ? u0 : K->R * i0_lim + emf;
         d[2] = i0;
-        d[3] = st_clip(i0, K->ISAT);
+        d[3] = i0_lim;
         d[4] = 0.0;
     } else {
         d[0] = u_raw;
-        d[1] = u;
+        d[1] = dI == free ? u : K->R * i + emf;
         d[2] = I;
         d[3] = i;
         d[4] = dI;
@@ -146,6 +151,31 @@ void st_ema_rates(const double *P, const double *x, const double *u, int stuck,
 }
 
 ST_RK4(rk4, rates, consts)
+
+/* The states just after a jump `jump` [m] of the command: the derivative term
+ * GAD dErr/dt carries the impulse GAD jump [V*s] (as the mass-spring-damper's damper
+ * Crel does) into the drive, which moves the first integrator it reaches: the current
+ * (L > 0) or, with L = 0, the motion. A finite VSAT passes none of it, nor, with L = 0,
+ * a finite ISAT. */
+static inline void kick(const consts *K, double *x, double jump)
+{
+    if (jump == 0.0 || K->GAD == 0.0 || K->VSAT != INFINITY)
+        return;
+    double volts = K->gain * K->GAD * jump; /* the drive's impulse at zero current [V*s] */
+    if (K->L > 0.0) {
+        x[0] = st_clip(x[0] + volts * K->il, K->ISAT);
+        return;
+    }
+    if (K->ISAT != INFINITY)
+        return;
+    double push = K->force * volts * K->irki; /* the motor's force impulse [N*s] */
+    if (K->rigid) {
+        x[2] = x[2] + push * K->imass;
+        x[4] = x[4] + push * K->imass;
+    } else {
+        x[2] = x[2] + push * K->irotor;
+    }
+}
 
 /* Step k: one Runge-Kutta 4 step of h from x, then the limits and stops; r1 gets the
  * rates at the start. Returns whether the surface stuck. */
@@ -220,6 +250,7 @@ static long steps(const consts *K, double *x, double h, long n, const double *ur
     long long c[ST_EMA_LIMITS] = {0};
     long row = 0, next = 0;
     for (long k = 0; k < n; k++) {
+        kick(K, x, ur[3 * k] - ul[3 * k]);
         for (int j = 0; j < ST_STATES; j++)
             before[j] = x[j];
         int stuck = step(K, borello, x, ur, um, ul, k, h, r1);

@@ -31,8 +31,9 @@
  * Inputs u: ComC [m] position command, dComC [m/s] its rate, FR [N] external load
  *   (positive FR opposes positive XJ).
  * Outputs, one row per kept sample (ST_EMA_CHANNELS): ComC [m], Err [m] = ComC - XJ,
- *   U [V] drive voltage, I [A] motor current, wM [rad/s] motor speed, XM [m], XJ [m],
- *   DXJ [m/s], FR [N].
+ *   U [V] motor terminal voltage (R I + L dI/dt + KE wM: the drive's voltage, or less
+ *   while the current limit holds I), I [A] motor current, wM [rad/s] motor speed,
+ *   XM [m], XJ [m], DXJ [m/s], FR [N].
  * Limit counters (ST_EMA_LIMITS): voltage, current, backlash (inside the play: the
  *   surface not driven), end_stop, sticking.
  *

@@ -29,7 +29,8 @@ Inputs:
     ComC [m] position command, dComC [m/s] its rate, FR [N] external load
     (positive FR opposes positive XJ)
 Outputs (one row per sample):
-    ComC [m], Err [m] = ComC - XJ, U [V] drive voltage, I [A] motor current,
+    ComC [m], Err [m] = ComC - XJ, U [V] motor terminal voltage (R*I + L*dI/dt + KE*wM:
+    the drive's voltage, or less while the current limit holds I), I [A] motor current,
     wM [rad/s] motor speed, XM [m], XJ [m], DXJ [m/s], FR [N]
 
 Each step is a classical Runge-Kutta 4 step with the nonlinearities inside it, as in
@@ -46,7 +47,7 @@ from . import full
 from .core import check_layout, lib
 
 CHANNELS = (("ComC", "m", "position command"), ("Err", "m", "position error ComC - XJ"),
-            ("U", "V", "drive voltage"), ("I", "A", "motor current"),
+            ("U", "V", "motor terminal voltage"), ("I", "A", "motor current"),
             ("wM", "rad/s", "motor speed"), ("XM", "m", "rotor position at the output"),
             ("XJ", "m", "surface position"), ("DXJ", "m/s", "surface rate"),
             ("FR", "N", "external load"))
@@ -61,8 +62,8 @@ check_layout("ema", EMA)
 
 
 def rates(I, XM, VM, XJ, DXJ, comc, dcomc, fr, P, stuck, fdir):
-    """Time derivatives of the states, and the algebraic signals (U before and after its
-    limit, I before and after its limit, active force on the surface)."""
+    """Time derivatives of the states, and the algebraic signals (U before its limit, the
+    terminal voltage U, I before and after its limit, active force on the surface)."""
     return full.rates(lib.st_ema_rates, (I, XM, VM, XJ, DXJ), (comc, dcomc, fr), P, stuck,
                       fdir, len(SIGNALS))
 
