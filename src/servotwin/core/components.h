@@ -55,14 +55,26 @@ static inline double st_gate(double x, double rate, double limit)
     return rate;
 }
 
-/* Karnopp friction force [N]: inside the velocity band |v| < DV it balances the active
- * force up to FSJ (sticking); outside it is the Coulomb force FDJ against v. */
+/* Karnopp friction force [N]: inside the velocity band |v| < DV it balances an active
+ * force up to FSJ (sticking), and a larger one breaks away against dynamic friction FDJ;
+ * outside the band it is the Coulomb force FDJ against v. */
 static inline double st_karnopp(double active, double velocity, double FSJ, double FDJ,
                                 double DV)
 {
-    if (fabs(velocity) < DV)
-        return st_clip(active, FSJ);
+    if (fabs(velocity) < DV) {
+        if (fabs(active) <= FSJ)
+            return active;
+        return active > 0.0 ? FDJ : -FDJ;
+    }
     return velocity > 0.0 ? FDJ : -FDJ;
+}
+
+/* Karnopp's law after a step: a surface inside the band |v| < DV whose active force
+ * static friction holds (|active| <= FSJ) sticks; its residual rate is lost, so that a
+ * stick phase holds the surface still instead of letting it creep at up to DV. */
+static inline double st_hold(double v, double active, double FSJ, double DV)
+{
+    return (FSJ > 0.0 && fabs(v) < DV && fabs(active) <= FSJ) ? 0.0 : v;
 }
 
 /* Force [N] across a compliant transmission with play: `delta` [m] is how far the

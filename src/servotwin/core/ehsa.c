@@ -232,6 +232,8 @@ step(const consts *K, int borello, double *x, const double *ur, const double *um
     st_end_stop(&xn[3], &xn[4], K->XJM);
     if (borello)
         xn[4] = st_halt(xn[4], fdir);
+    else if (K->karnopp)
+        xn[4] = st_hold(xn[4], r1[ST_ACTIVE], K->FSJ, K->DV);
     for (int j = 0; j < ST_STATES; j++)
         x[j] = xn[j];
     return stuck;
