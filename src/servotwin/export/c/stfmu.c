@@ -76,10 +76,16 @@ int st_fmu_do_step(st_fmu *m, double H)
     return 0;
 }
 
+/* The wall now: in model exchange carried on at dComC from when ComC was set. */
+static double wall(const st_fmu *m)
+{
+    return m->exchange ? m->u[0] + m->u[1] * (m->time - m->set_at) : m->now[0];
+}
+
 void st_fmu_derivatives(const st_fmu *m, double *dx)
 {
     const double *c = m->P;
-    double y = m->u[0], v = m->x[1] + c[3] / c[0] * y;
+    double y = wall(m), v = m->x[1] + c[3] / c[0] * y;
     dx[0] = v;
     dx[1] = (-m->u[2] - c[4] * v - c[1] * m->x[0] - c[3] * v - c[2] * (m->x[0] - y)) / c[0];
 }
@@ -90,10 +96,10 @@ int st_fmu_event(st_fmu *m) { (void)m; return 0; }
 
 void st_fmu_outputs(const st_fmu *m, double *y)
 {
-    double v = m->exchange ? m->x[1] + m->P[3] / m->P[0] * m->now[0] : m->x[1];
+    double w = wall(m), v = m->exchange ? m->x[1] + m->P[3] / m->P[0] * w : m->x[1];
     y[0] = m->x[0];
     y[1] = v;
-    y[2] = m->now[0] - m->x[0];
+    y[2] = w - m->x[0];
 }
 
 #else
@@ -146,9 +152,20 @@ static double friction_direction(const st_fmu *m)
     return m->stuck ? 0.0 : (m->x[4] != 0.0 ? st_sign(m->x[4]) : m->direction);
 }
 
+/* The inputs now: in model exchange ComC carried on at dComC from when it was set (an
+ * importer that sets the inputs only at its communication points still sees a ramp). */
+static void inputs(const st_fmu *m, double *u)
+{
+    u[0] = m->exchange ? m->u[0] + m->u[1] * (m->time - m->set_at) : m->now[0];
+    u[1] = m->u[1];
+    u[2] = m->u[2];
+}
+
 static void rates(const st_fmu *m, double *r)
 {
-    RATES(m->P, m->x, m->u, m->stuck, friction_direction(m), r);
+    double u[3];
+    inputs(m, u);
+    RATES(m->P, m->x, u, m->stuck, friction_direction(m), r);
 }
 
 /* On an end stop and pushing into it: held there (the core's st_end_stop, continuous). */
@@ -223,12 +240,13 @@ int st_fmu_event(st_fmu *m)
 
 void st_fmu_outputs(const st_fmu *m, double *y)
 {
-    double r[ST_SLOTS];
+    double r[ST_SLOTS], u[3];
     double dir = m->exchange ? friction_direction(m) : st_sign(m->x[4]);
-    RATES(m->P, m->x, m->now, m->exchange ? m->stuck : 0, dir, r);
+    inputs(m, u);
+    RATES(m->P, m->x, u, m->exchange ? m->stuck : 0, dir, r);
     y[0] = m->x[3];
     y[1] = m->x[4];
-    y[2] = m->now[0] - m->x[3];
+    y[2] = u[0] - m->x[3];
 #if ST_FMU_MODEL == 1
     y[3] = r[6]; /* Cor */
     y[4] = r[7]; /* XS, within its limit */
@@ -278,6 +296,8 @@ int st_fmu_set(st_fmu *m, unsigned vr, double value)
     if (vr < 3) {
         m->u[vr] = value;
         m->now[vr] = value;
+        if (vr == 0)
+            m->set_at = m->time;
     } else if (vr == ST_VR_H) {
         m->h = value;
     } else if (vr >= ST_VR_PAR && vr < ST_VR_PAR + ST_FMU_NP) {

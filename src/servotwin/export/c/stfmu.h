@@ -32,6 +32,7 @@ typedef struct {
     double x[5];         /* states: the core's (full models); x, v (MSD co-simulation);
                             x, z = v - (Crel/M) y (MSD model exchange) */
     double time;
+    double set_at;       /* model exchange: when ComC was last set [s] */
     double wall;         /* MSD co-simulation: the wall's left limit at `time` */
     int exchange;        /* 1: model exchange, 0: co-simulation */
     int stuck;           /* model exchange, four-case friction: surface held */
