@@ -28,7 +28,7 @@ def build_description(identifier, sources):
     files = ET.SubElement(config, "SourceFileSet", language="C99")
     for src in sources:
         ET.SubElement(files, "SourceFile", name=src)
-    ET.SubElement(config, "IncludeDirectory", name=".")
+    ET.SubElement(files, "IncludeDirectory", name=".")
     ET.indent(root)
     return '<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, "unicode") + "\n"
 
@@ -39,11 +39,11 @@ def _number(x):
     return repr(float(x))
 
 
-def _units(variables):
-    """<UnitDefinitions> for every unit the variables use."""
+def _units(variables, extra=()):
+    """<UnitDefinitions> for every unit the variables (and `extra`) use."""
     ureg = registry()
     defs = ET.Element("UnitDefinitions")
-    for unit in sorted({v.unit for v in variables if v.unit}):
+    for unit in sorted({v.unit for v in variables if v.unit} | set(extra)):
         q = ureg.Quantity(1.0, unit).to_base_units()
         element = ET.SubElement(defs, "Unit", name=unit)
         base = {BASE[k]: str(int(e)) for k, e in q.units._units.items()}
@@ -119,7 +119,7 @@ def _fmi3(name, identifier, token, description, variables, indicators, sources, 
     if step is not None and any(v.name == "h" for v in variables):
         cs["fixedInternalStepSize"] = _number(step)
     ET.SubElement(root, "CoSimulation", cs)
-    root.append(_units(variables))
+    root.append(_units(variables, extra=("s",)))  # the time's
     ET.SubElement(root, "DefaultExperiment", startTime="0.0", stopTime=_number(stop_time),
                   stepSize=_number(step))
     mv = ET.SubElement(root, "ModelVariables")

@@ -140,6 +140,7 @@ def _c_number(x):
 
 def _config(p, vars_, events, h, token):
     start = ", ".join(_c_number(v) for v in p.to_array())
+    nominals = ", ".join(_c_number(v.nominal) for v in vars_ if v.nominal is not None)
     nx = sum(1 for v in vars_ if v.vr >= VR_DX and v.derivative_of is not None)
     nout = sum(1 for v in vars_ if v.causality == "output")
     return (f"/* Written by servotwin's export_fmu: this FMU's model and parameter values. */\n"
@@ -149,4 +150,5 @@ def _config(p, vars_, events, h, token):
             f"#define ST_FMU_NOUT {nout}\n#define ST_FMU_NX {nx}\n"
             f"#define ST_FMU_NZ {len(events)}\n#define ST_FMU_H {_c_number(h)}\n"
             f'#define ST_FMU_GUID "{token}"\n\n'
-            f"#define ST_FMU_START {{{start}}}\n\n#endif\n")
+            f"#define ST_FMU_START {{{start}}}\n#define ST_FMU_NOMINALS {{{nominals}}}\n\n"
+            f"#endif\n")

@@ -217,8 +217,10 @@ EXPORT fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real z[], size_t n
 EXPORT fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Real x[], size_t n)
 {
     (void)c;
+    if (n != ST_FMU_NX)
+        return fmi2Error;
     for (size_t i = 0; i < n; i++)
-        x[i] = 1.0;
+        x[i] = st_fmu_nominal[i];
     return fmi2OK;
 }
 

@@ -33,6 +33,7 @@
 #endif
 
 static const double st_fmu_start[ST_FMU_NP] = ST_FMU_START;
+const double st_fmu_nominal[ST_FMU_NX] = ST_FMU_NOMINALS;
 
 void st_fmu_reset(st_fmu *m, int exchange)
 {

@@ -6,7 +6,8 @@
  *   ST_FMU_NP     parameters (the core's order: ehsa.h, ema.h; the MSD's M Kass Krel Crel Cass)
  *   ST_FMU_NOUT   outputs; ST_FMU_NX continuous states; ST_FMU_NZ event indicators
  *   ST_FMU_H      the core's fixed step [s] (full models), ST_FMU_GUID the token
- *   ST_FMU_START  the parameters' start values, an initialiser
+ *   ST_FMU_START  the parameters' start values, ST_FMU_NOMINALS the states' sizes
+ *                 (initialisers)
  *
  * Value references: 0 ComC [m], 1 dComC [m/s], 2 FR [N] (inputs); 10.. the outputs (XJ,
  * DXJ, Err, then the model's signals); 99 h [s]; 100 + i parameter i; 200 + j state j,
@@ -41,6 +42,9 @@ typedef struct {
     double Ad[4], B0[6], B1[6], dt; /* MSD: exact matrices for the step dt */
     int dirty;           /* MSD: parameters changed since the matrices */
 } st_fmu;
+
+/* The states' nominal sizes (for the integrator's tolerances). */
+extern const double st_fmu_nominal[ST_FMU_NX];
 
 void st_fmu_reset(st_fmu *m, int exchange);
 /* Co-simulation: advance by H [s]; 0 on success. */
