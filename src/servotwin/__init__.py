@@ -25,7 +25,7 @@ from .stepsize import StepSizeWarning
 LAZY = {"simulate_batch": "batch", "linearise": "linear", "analyse_frequency": "freqresp",
         "validity_map": "validity", "metrics_of": "metrics",
         "Monitor": "monitor", "fit_msd": "identify", "fit_physical": "identify",
-        "faults": None, "sweep": None}
+        "faults": None, "sweep": None, "export_fmu": "export", "export_monitor": "export"}
 _ALIASES = {"analyse_frequency": "analyse", "metrics_of": "of_result"}
 
 
@@ -58,6 +58,8 @@ __all__ = [
     "chirp",
     "compare",
     "equivalent",
+    "export_fmu",
+    "export_monitor",
     "faults",
     "fit_msd",
     "fit_physical",

@@ -134,9 +134,9 @@ def parser():
     par.set_defaults(func=cmd_params)
 
     # The analysis, scale and monitoring commands live beside this file, one group each.
-    from . import cli_analysis, cli_monitor, cli_sweep
+    from . import cli_analysis, cli_export, cli_monitor, cli_sweep
 
-    for group in (cli_sweep, cli_analysis, cli_monitor):
+    for group in (cli_sweep, cli_analysis, cli_monitor, cli_export):
         group.add_parsers(subs)
     return top
 

@@ -2,5 +2,6 @@
 on-board monitor as C99 source."""
 
 from .fmu import export_fmu
+from .monitor import export_monitor
 
-__all__ = ["export_fmu"]
+__all__ = ["export_fmu", "export_monitor"]
