@@ -10,6 +10,7 @@ CANDIDATES = ("cc", "gcc", "clang")
 # As the core is built (setup.py): no fused multiply-add, so that the FMU's steps are
 # the core's steps; only the FMI functions exported.
 FLAGS = ("-std=c11", "-O2", "-fPIC", "-shared", "-ffp-contract=off", "-fno-math-errno",
+         "-ftrapping-math",
          "-fvisibility=hidden")
 
 
