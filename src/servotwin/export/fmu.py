@@ -86,7 +86,7 @@ def _build(p, fmi, identifier, h, stop_time, tmp, archive):
     vars_ = variables(p, h)
     events = indicators(p)
     sources = ["stfmu.c", GLUE[fmi], *CORE[p.MODEL]]
-    files = {f"sources/{name}": text for name, text in _sources(p, vars_, events, h).items()}
+    files = {f"sources/{name}": text for name, text in _sources(p).items()}
     token = "{" + str(uuid.UUID(hashlib.md5(repr((fmi, p, h, identifier)).encode())
                                 .hexdigest())) + "}"
     files["sources/config.h"] = _config(p, vars_, events, h, token)
@@ -119,7 +119,7 @@ def _platform(fmi):
     return f"{'x86_64' if machine == 'amd64' else machine}-linux"
 
 
-def _sources(p, vars_, events, h):
+def _sources(p):
     """The C sources: the FMI glue and the core's files for this model."""
     glue = resources.files("servotwin.export") / "c"
     core = resources.files("servotwin") / "core"
