@@ -15,8 +15,8 @@ from servotwin.reference import ehsa as ref_ehsa
 from servotwin.reference import ema as ref_ema
 
 fmpy = pytest.importorskip("fmpy")
-from fmpy import simulate_fmu  # noqa: E402
-from fmpy.validation import validate_fmu  # noqa: E402
+from fmpy import simulate_fmu
+from fmpy.validation import validate_fmu
 
 pytestmark = pytest.mark.skipif(not any(shutil.which(c) for c in ("cc", "gcc", "clang")),
                                 reason="no C compiler to build the FMU's binary")
@@ -97,7 +97,7 @@ def test_binary_needs_no_python(fmus):
         so = f"{path}.so"
         with open(so, "wb") as f:
             f.write(data)
-        libs = subprocess.run(["ldd", so], capture_output=True, text=True).stdout
+        libs = subprocess.run(["ldd", so], capture_output=True, text=True, check=True).stdout
         assert "libm" in libs or "libc" in libs
         assert "python" not in libs.lower()
 

@@ -44,7 +44,7 @@ def _build(folder, cc):
     exe = folder / f"replay_{cc}"
     sources = [str(folder / n) for n in ("replay.c", "servotwin_monitor.c", "monitor.c")]
     done = subprocess.run([cc, *STRICT, "-o", str(exe), *sources, "-lm"],
-                          capture_output=True, text=True)
+                          capture_output=True, text=True, check=False)
     assert done.returncode == 0, done.stderr
     return exe
 
@@ -84,7 +84,8 @@ def test_exported_code_has_no_heap_io_or_mutable_globals(tmp_path):
         obj = tmp_path / f"m_{cc}.o"
         subprocess.run([cc, *STRICT, "-c", str(folder / "servotwin_monitor.c"), "-o",
                         str(obj)], check=True)
-        symbols = subprocess.run(["nm", str(obj)], capture_output=True, text=True).stdout
+        symbols = subprocess.run(["nm", str(obj)], capture_output=True, text=True,
+                                 check=True).stdout
         assert not any(line.split()[-2] in "BbDd" for line in symbols.splitlines()
                        if len(line.split()) == 3)
 

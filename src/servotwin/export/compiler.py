@@ -31,7 +31,7 @@ def find():
 def shared_library(sources, include, out):
     """Compile C `sources` (paths) with headers in `include` into the shared library `out`."""
     cmd = [find(), *FLAGS, f"-I{include}", *map(str, sources), "-o", str(out), "-lm"]
-    done = subprocess.run(cmd, capture_output=True, text=True)
+    done = subprocess.run(cmd, capture_output=True, text=True, check=False)
     if done.returncode != 0:
         lines = done.stderr.strip().splitlines() or ["(no message)"]
         first = next((s for s in lines if "error" in s), lines[0])

@@ -24,7 +24,7 @@ from ..errors import OutputFileError, ParameterError
 from ..params import EHSA, EMA, MSD
 from ..simulate import FULL_MODELS, fastest_modes, steps
 from . import compiler, description
-from .variables import VR_DX, kind_of, indicators, variables
+from .variables import VR_DX, indicators, kind_of, variables
 
 CORE = {"ehsa": ("ehsa.c",), "ema": ("ema.c",), "msd": ("msd.c", "expm.c", "signal.c")}
 GLUE = {2: "fmi2.c", 3: "fmi3.c"}

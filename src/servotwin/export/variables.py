@@ -15,8 +15,8 @@ from ..params import EHSA, EMA, MSD
 VR_OUT, VR_H, VR_PAR, VR_X, VR_DX, VR_Z, VR_TIME = 10, 99, 100, 200, 300, 400, 999
 
 INPUTS = (("ComC", "m", "position command"),
-          ("dComC", "m/s", "rate of the position command: within a step the FMU carries "
-                           "ComC on at this rate (0 for a step command)"),
+          ("dComC", "m/s", ("rate of the position command: within a step the FMU carries "
+                            "ComC on at this rate (0 for a step command)")),
           ("FR", "N", "external load on the surface, positive opposing positive XJ"))
 COMMON_OUTPUTS = (("XJ", "m", "surface (piston) position"), ("DXJ", "m/s", "surface rate"),
                   ("Err", "m", "position error ComC - XJ"))
@@ -31,8 +31,8 @@ SIGNALS = {
     "msd": (),
 }
 STATES = {
-    "ehsa": (("XS", "m", "spool position"), ("VS", "m/s", "spool velocity (second-order "
-                                                       "valve; 0 otherwise)"),
+    "ehsa": (("XS", "m", "spool position"),
+             ("VS", "m/s", "spool velocity (second-order valve; 0 otherwise)"),
              ("PJ", "Pa", "differential pressure (compressible; 0 otherwise)"),
              ("XJ", "m", "surface position"), ("DXJ", "m/s", "surface rate")),
     "ema": (("I", "A", "motor current (0 with L = 0)"),
@@ -40,16 +40,16 @@ STATES = {
             ("VM", "m/s", "its rate"), ("XJ", "m", "surface position"),
             ("DXJ", "m/s", "surface rate")),
     "msd": (("x", "m", "mass position XJ"),
-            ("z", "m/s", "v - (Crel/M) ComC: the velocity less the wall's share, so that a "
-                         "jump of ComC needs no impulse (model exchange)")),
+            ("z", "m/s", ("v - (Crel/M) ComC: the velocity less the wall's share, so that a "
+                          "jump of ComC needs no impulse (model exchange)"))),
 }
 NOMINALS = {"ehsa": tuple(ehsa_model.STATE_SCALES), "ema": tuple(ema_model.STATE_SCALES),
             "msd": (1e-3, 1e-2)}
 INDICATORS = ("XJM - XJ: the upper end stop", "XJM + XJ: the lower end stop",
               "XSM - XS: the spool's upper stop (second-order valve)",
               "XSM + XS: the spool's lower stop (second-order valve)",
-              "friction: FSJ - |active force| while stuck, else the rate along the "
-              "direction of motion (four-case law); |DXJ| - DV (Karnopp)")
+              ("friction: FSJ - |active force| while stuck, else the rate along the "
+               "direction of motion (four-case law); |DXJ| - DV (Karnopp)"))
 # Switches and parameters whose change alters which states act: fixed after initialisation.
 FIXED = {"valve_order", "valve_law", "compressible", "friction", "KT"}
 
