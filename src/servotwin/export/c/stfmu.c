@@ -134,8 +134,9 @@ int st_fmu_do_step(st_fmu *m, double H)
 {
     if (!(m->h > 0.0))
         return -1;
-    double n = floor(H / m->h + 1e-9), rest = H - n * m->h;
-    for (double k = 0; k < n; k++)
+    long n = (long)floor(H / m->h + 1e-9);
+    double rest = H - (double)n * m->h;
+    for (long k = 0; k < n; k++)
         core_step(m, m->h);
     if (rest > 1e-9 * m->h)
         core_step(m, rest);
@@ -213,18 +214,33 @@ void st_fmu_indicators(const st_fmu *m, double *z)
     }
 }
 
+/* A state on or past its stop and moving into it: put on the stop, its rate lost (the
+ * core's st_end_stop; on the stop too, where the integrator left it). */
+static void on_stop(double *x, double *v, double limit)
+{
+    if (*x >= limit && *v >= 0.0) {
+        *x = limit;
+        *v = 0.0;
+    } else if (*x <= -limit && *v <= 0.0) {
+        *x = -limit;
+        *v = 0.0;
+    } else {
+        st_end_stop(x, v, limit);
+    }
+}
+
 int st_fmu_event(st_fmu *m)
 {
     double before[5];
     memcpy(before, m->x, sizeof before);
-    st_end_stop(&m->x[3], &m->x[4], m->XJM);
+    on_stop(&m->x[3], &m->x[4], m->XJM);
     if (ST_FMU_MODEL == 2 && rigid(m)) {
         m->x[1] = m->x[3];
         m->x[2] = m->x[4];
     }
 #if ST_FMU_MODEL == 1
     if (m->P[EHSA_ORDER] == 1.0)
-        st_end_stop(&m->x[0], &m->x[1], m->P[EHSA_XSM]);
+        on_stop(&m->x[0], &m->x[1], m->P[EHSA_XSM]);
 #endif
     if (borello(m)) {
         double r[ST_SLOTS];
