@@ -20,7 +20,7 @@ sys.path.insert(0, str(HERE.parent / "tests"))  # the closed-form solutions live
 
 import servotwin as st
 from analytic import ramp_y, step_force, step_y
-from servotwin import paper
+from servotwin.analysis import paper
 from servotwin.reference import ehsa as ehsa_reference
 from servotwin.reference import ema as ema_reference
 

@@ -5,7 +5,7 @@ between a full model and its equivalent, at least one equivalence check names a 
 
 Draws --n random parameter sets and scenarios (tests/random_sets.py: EHSA and EMA,
 both valve orders and laws, compressible or not, limits, friction, backlash, loads up
-to beyond stall), runs servotwin.compare on each and prints how many exceeded 5 %, how
+to beyond stall), runs servotwin.analysis.compare on each and prints how many exceeded 5 %, how
 many of those had a flagged check (and which), and every set that broke the rule.
 """
 
@@ -24,8 +24,8 @@ from tqdm import tqdm
 
 import random_sets
 from servotwin import compare
+from servotwin.analysis.linear import accurate_dt
 from servotwin.errors import ServotwinError
-from servotwin.linear import accurate_dt
 
 RULE = 0.05
 

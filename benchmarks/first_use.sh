@@ -25,7 +25,7 @@ timed() {
 
 echo "$TAG simulate_ehsa $(timed "$BIN/servotwin" simulate ehsa)"
 echo "$TAG paper $(timed "$BIN/servotwin" paper --out paper)"
-batch=$(timed "$BIN/python" -c "import time, numpy as np; import servotwin as st; from servotwin.batch import simulate_batch as b; t = time.perf_counter(); b(st.EHSA.default(), vary={'GAP': np.linspace(2.0, 20.0, 4000)}, command='step:0.9mm', keep='metrics'); print(time.perf_counter() - t)")
+batch=$(timed "$BIN/python" -c "import time, numpy as np; import servotwin as st; from servotwin.simulation.batch import simulate_batch as b; t = time.perf_counter(); b(st.EHSA.default(), vary={'GAP': np.linspace(2.0, 20.0, 4000)}, command='step:0.9mm', keep='metrics'); print(time.perf_counter() - t)")
 echo "$TAG batch4000 in-process $(tail -1 "$d/out") s; process $batch"
 if [ -n "$BASELINE" ]; then
     if diff -q paper/summary.md "$BASELINE" > /dev/null; then

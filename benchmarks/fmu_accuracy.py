@@ -30,8 +30,8 @@ from fmpy import simulate_fmu
 from fmpy.validation import validate_fmu
 
 import servotwin as st
-from servotwin import signals
-from servotwin.paper import cases
+from servotwin.analysis.paper import cases
+from servotwin.models import signals
 from servotwin.params.effect import IneffectiveParameterWarning
 from servotwin.reference import ehsa as ref_ehsa
 from servotwin.reference import ema as ref_ema

@@ -342,7 +342,7 @@ def _child(argv, folder, stdin):
     sys.stdin = open(0, closefd=False)  # noqa: SIM115 - the child lives until os._exit
     code = 1
     try:
-        from servotwin.cli import main
+        from servotwin.cli.main import main
 
         code = main(argv)
     except SystemExit as exc:  # argparse --help/--version
@@ -483,15 +483,15 @@ def main():
     import pandas  # noqa: F401 - imported before any thread forks: no import lock held
     import xarray  # noqa: F401
 
-    import servotwin.cli
+    import servotwin.cli.main
 
     for name in ("batch", "sweep", "compare", "design", "freqresp", "validity", "identify",
                  "monitor", "evaluate", "faults", "paper", "plots", "records", "linear"):
         importlib.import_module(f"servotwin.{name}")
-    from servotwin.units import registry
+    from servotwin.base.units import registry
 
     registry()
-    servotwin.cli.parser()
+    servotwin.cli.main.parser()
     rng = random.Random(args.seed)
     cases = [case(rng) for _ in range(args.cases)]
     results = []

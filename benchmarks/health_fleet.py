@@ -23,8 +23,9 @@ import os
 import numpy as np
 from monitor_real import params_text
 
-from servotwin import EHSA, evaluate, faults
-from servotwin.cli import main as cli
+from servotwin import EHSA, faults
+from servotwin.cli.main import main as cli
+from servotwin.monitoring import evaluate
 
 FLIGHTS = 60
 LOSS_PER_FLIGHT = 0.005

@@ -5,13 +5,13 @@ errors against the formula (eqs. 4-8) and how often the 95 % intervals hold it.
 
 Targets (issue 6): within 1 % noise-free, within 5 % with 1 um transducer noise, the
 intervals containing the truth in >= 90 % of 50 noisy trials. Each trial is its own
-random command inside the validity region (servotwin.evaluate.random_command) and its
+random command inside the validity region (servotwin.monitoring.evaluate.random_command) and its
 own noise; the record is sampled at 10 kHz. The same coverage is also counted on
 records made by the MSD itself (where the formula is the exact truth), which separates
 the statistics of the intervals from the mismatch between full model and MSD.
 
 Then the calibrated equivalent (fitted to one record) against the formula's (eqs. 4-10,
-with the apparent mass of servotwin.monitor.apparent), each judged by the rms residual
+with the apparent mass of servotwin.monitoring.monitor.apparent), each judged by the rms residual
 it leaves on a held-out noise-free record of the same actuator.
 """
 
@@ -19,9 +19,11 @@ import argparse
 
 import numpy as np
 
-from servotwin import EHSA, equivalent, evaluate, faults, identify, signals, simulate
-from servotwin.monitor import Monitor, apparent
-from servotwin.records import Record
+from servotwin import EHSA, equivalent, faults, simulate
+from servotwin.base.records import Record
+from servotwin.models import signals
+from servotwin.monitoring import evaluate, identify
+from servotwin.monitoring.monitor import Monitor, apparent
 
 NAMES = ("Krel", "Cass")
 

@@ -5,7 +5,7 @@ monitor (equivalent + model-error filter), against 1 um of transducer noise.
     python benchmarks/model_error.py [ACTUATOR ...]     (default: aileron aileron_ema)
 
 ACTUATOR as in benchmarks/monitor_real.py. 10 calibration records (seed 10000), 10
-held-out ones (seed 1), all sized to the actuator (servotwin.evaluate).
+held-out ones (seed 1), all sized to the actuator (servotwin.monitoring.evaluate).
 """
 
 import sys
@@ -13,8 +13,9 @@ import sys
 import numpy as np
 from monitor_real import actuator  # benchmarks/monitor_real.py
 
-from servotwin import MSD, Monitor, evaluate
-from servotwin.calibrate import calibrate
+from servotwin import MSD, Monitor
+from servotwin.monitoring import evaluate
+from servotwin.monitoring.calibrate import calibrate
 
 
 def main():

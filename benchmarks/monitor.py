@@ -15,7 +15,7 @@ import numpy as np
 from run import best  # benchmarks/run.py: the least time of several repeats
 
 from servotwin import EHSA
-from servotwin.monitor import Monitor
+from servotwin.monitoring.monitor import Monitor
 
 
 def python_loop(mon, y, z):

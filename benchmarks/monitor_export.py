@@ -30,7 +30,7 @@ from pathlib import Path
 import numpy as np
 
 import servotwin as st
-from servotwin.evaluate import calibration_for
+from servotwin.monitoring.evaluate import calibration_for
 
 BENCH_C = r"""
 #include <stdio.h>

@@ -23,8 +23,8 @@ import tempfile
 import time
 
 from servotwin import EHSA, EMA
-from servotwin.cli import main as cli
-from servotwin.evaluate import CALIBRATION_SEED, PAPER, evaluate, nominal_runs
+from servotwin.cli.main import main as cli
+from servotwin.monitoring.evaluate import CALIBRATION_SEED, PAPER, evaluate, nominal_runs
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 DATASHEETS = os.path.join(HERE, "datasheets")

@@ -14,9 +14,10 @@ import argparse
 import dataclasses
 import os
 
-from servotwin import EHSA, EMA, Monitor, evaluate
-from servotwin.equivalence import rate_limit
-from servotwin.monitor import apparent
+from servotwin import EHSA, EMA, Monitor
+from servotwin.equivalence.derive import rate_limit
+from servotwin.monitoring import evaluate
+from servotwin.monitoring.monitor import apparent
 
 
 def before(params):

@@ -14,9 +14,10 @@ import numpy as np
 from monitor_real import actuator
 from progpy.predictors import MonteCarlo
 
-from servotwin import evaluate, faults
-from servotwin.calibrate import calibrate
-from servotwin.prognostics import follow, krel_filter
+from servotwin import faults
+from servotwin.monitoring import evaluate
+from servotwin.monitoring.calibrate import calibrate
+from servotwin.monitoring.prognostics import follow, krel_filter
 
 LOSS = 0.15
 DRIFT = -0.002  # of nominal Krel per second

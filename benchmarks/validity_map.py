@@ -3,7 +3,7 @@
     python benchmarks/validity_map.py [ehsa|ema] [--n 40]
 
 Prints the wall time of the map (kernels compiled or loaded beforehand), and for the
-ratio the time of the same grid run point by point with servotwin.compare (the
+ratio the time of the same grid run point by point with servotwin.analysis.compare (the
 equivalent simulated afresh at each point instead of summed from its unit runs). BLAS
 threads spin against each other on a busy machine: run with
 OPENBLAS_NUM_THREADS=1 to see the time without that contention.
@@ -12,8 +12,9 @@ OPENBLAS_NUM_THREADS=1 to see the time without that contention.
 import argparse
 import time
 
-from servotwin import EHSA, validity
-from servotwin.compare import compare
+from servotwin import EHSA
+from servotwin.analysis import validity
+from servotwin.analysis.compare import compare
 from servotwin.params import EMA
 
 MODELS = {"ehsa": EHSA, "ema": EMA}

@@ -9,7 +9,7 @@ import math
 import numpy as np
 
 from servotwin import EHSA, equivalent
-from servotwin.linear import linearise
+from servotwin.analysis.linear import linearise
 from servotwin.params import EMA
 
 

@@ -14,12 +14,12 @@ from hypothesis import given, settings
 from hypothesis import strategies as st_
 
 from servotwin import EHSA, EMA, MSD, compare, equivalent, metrics_of, simulate
+from servotwin.analysis.freqresp import HALF_POWER_DB
 from servotwin.app import checks, fields, scenario, traces
 from servotwin.app.explorer import Explorer, bandwidth, read_datasheet, read_params
-from servotwin.cli import main
-from servotwin.equivalence import linear_step
+from servotwin.cli.main import main
+from servotwin.equivalence.derive import linear_step
 from servotwin.errors import InputFileError, ParameterError
-from servotwin.freqresp import HALF_POWER_DB
 
 
 def _cli_error(capsys, argv):

@@ -21,9 +21,9 @@ from servotwin import (
     StepSizeError,
     StepSizeWarning,
     UnitError,
-    signals,
 )
-from servotwin.cli import main
+from servotwin.cli.main import main
+from servotwin.models import signals
 
 # Malformed input files, written into the test's input folder by name.
 FILES = {

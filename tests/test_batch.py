@@ -11,11 +11,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as hs
 
 import servotwin as st
-from servotwin.batch import equivalent_coefficients, simulate_batch
-from servotwin.compare import compare
-from servotwin.equivalence import equivalent
+from servotwin.analysis.compare import compare
+from servotwin.equivalence.derive import equivalent
 from servotwin.errors import ParameterError, SignalError
 from servotwin.models import msd, msd_batch
+from servotwin.simulation.batch import equivalent_coefficients, simulate_batch
 
 STEP = "step:0.9mm"
 T_END = 0.01

@@ -9,9 +9,10 @@ import math
 import numpy as np
 import pytest
 
-from servotwin import EHSA, InputFileError, Monitor, evaluate, faults, sine, step
-from servotwin.calibrate import Calibration, calibrate
-from servotwin.cli import main
+from servotwin import EHSA, InputFileError, Monitor, faults, sine, step
+from servotwin.cli.main import main
+from servotwin.monitoring import evaluate
+from servotwin.monitoring.calibrate import Calibration, calibrate
 
 AILERON = EHSA.default().replace(  # ../shared/examples/aileron.toml, inlined
     GAP=0.865, CorM=0.01, KSF=50.0, GM=1.9, valve_order=2, WSV=628.0, ZSV=0.7, XSM=3.8e-4,
@@ -149,8 +150,8 @@ def test_where_the_equivalent_is_exact_the_bound_forgives_no_noise():
     the noise themselves, see the residual whole. A bound above the smoothed residual
     at every sample, as fitted, would hold the noise's largest excursion, over a sigma."""
     from servotwin import MSD, simulate
-    from servotwin.monitor import activity
-    from servotwin.records import Record
+    from servotwin.base.records import Record
+    from servotwin.monitoring.monitor import activity
 
     msd = MSD(M=150.0, Kass=0.0, Krel=5e6, Crel=0.0, Cass=1.6e5)  # 5 Hz loop
     size = evaluate.sizing(AILERON)

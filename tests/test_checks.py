@@ -8,8 +8,8 @@ import pytest
 
 import random_sets
 import servotwin as st
-from servotwin import checks
-from servotwin.linear import accurate_dt
+from servotwin.analysis import checks
+from servotwin.analysis.linear import accurate_dt
 from servotwin.params import EMA
 
 

@@ -6,7 +6,7 @@ import pandas as pd
 import pytest
 
 from servotwin import EHSA
-from servotwin.cli import main
+from servotwin.cli.main import main
 
 
 def _json(capsys, argv):

@@ -9,8 +9,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as hs
 
 import servotwin as st
-from servotwin import design, freqresp
-from servotwin.cli import main
+from servotwin.analysis import design, freqresp
+from servotwin.cli.main import main
 from servotwin.params import EMA
 
 

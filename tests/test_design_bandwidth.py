@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 import servotwin as st
-from servotwin import design, freqresp, linear
-from servotwin.cli import main
+from servotwin.analysis import design, freqresp, linear
+from servotwin.cli.main import main
 from servotwin.params import EMA
 
 

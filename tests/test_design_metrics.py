@@ -7,8 +7,9 @@ import numpy as np
 import pytest
 
 import servotwin as st
-from servotwin import metrics, sweep
-from servotwin.cli import main
+from servotwin import sweep
+from servotwin.analysis import metrics
+from servotwin.cli.main import main
 
 
 def test_every_of_result_key_is_a_sweep_metric(capsys):

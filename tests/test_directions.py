@@ -12,12 +12,11 @@ import numpy as np
 import pytest
 
 import servotwin as st
-from servotwin import signals
-from servotwin.batch import simulate_batch
-from servotwin.metrics import of_result, step_metrics
-from servotwin.models import ehsa, ema
-from servotwin.monitor import Monitor
-from servotwin.simulate import inputs
+from servotwin.analysis.metrics import of_result, step_metrics
+from servotwin.models import ehsa, ema, signals
+from servotwin.monitoring.monitor import Monitor
+from servotwin.simulation.batch import simulate_batch
+from servotwin.simulation.simulate import inputs
 
 STIFF = st.EHSA.default().replace(GAP="1e5 mA/m", Kaer="2e8 N/m")
 STIFF_EMA = st.EMA.default().replace(GAP="6.25e5 V/m", Kaer="2e8 N/m")

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import servotwin as st
-from servotwin.paper import cases
+from servotwin.analysis.paper import cases
 from servotwin.reference import ehsa as reference
 
 CASES = {c.name: c for c in cases()}

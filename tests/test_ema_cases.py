@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import servotwin as st
-from servotwin import paper
+from servotwin.analysis import paper
 from servotwin.reference import ema as reference
 
 CASES = {case.name: case for case in paper.cases()}

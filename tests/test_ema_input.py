@@ -7,7 +7,7 @@ import pandas as pd
 import pytest
 
 import servotwin as st
-from servotwin.cli import main
+from servotwin.cli.main import main
 
 P = st.EMA.default()
 

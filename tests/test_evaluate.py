@@ -8,8 +8,10 @@ import signal
 import numpy as np
 import pytest
 
-from servotwin import EHSA, EMA, evaluate, faults, interrupt
-from servotwin.cli import main
+from servotwin import EHSA, EMA, faults
+from servotwin.base import interrupt
+from servotwin.cli.main import main
+from servotwin.monitoring import evaluate
 
 FAST = ("leakage", "friction", "valve_gain", "spool_jam", "sensor_bias")
 

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import servotwin as st
-from servotwin.paper import cases
+from servotwin.analysis.paper import cases
 from servotwin.reference import ehsa as ref_ehsa
 from servotwin.reference import ema as ref_ema
 

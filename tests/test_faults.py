@@ -6,7 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from servotwin import EHSA, EMA, ParameterError, equivalent, faults, signals, simulate
+from servotwin import EHSA, EMA, ParameterError, equivalent, faults, simulate
+from servotwin.models import signals
 
 P = EHSA.default()
 

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 import servotwin as st
-from servotwin.compare import compare
-from servotwin.freqresp import analyse, plot_bode
+from servotwin.analysis.compare import compare
+from servotwin.analysis.freqresp import analyse, plot_bode
 
 # The units the figures promise (plots.py's docstring): the test's own table.
 SHOWN = {"m": (1e3, "mm"), "m/s": (1e3, "mm/s"), "A": (1e3, "mA"), "Pa": (1e-6, "MPa"),

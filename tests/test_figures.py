@@ -4,7 +4,9 @@ pressure panel, plain-number colour bars, display units and titles that say what
 import pytest
 
 import servotwin as st
-from servotwin import plots, sweep, validity
+from servotwin import sweep
+from servotwin.analysis import validity
+from servotwin.base import plots
 from servotwin.params import EMA
 
 

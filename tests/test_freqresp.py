@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 import servotwin as st
-from servotwin import freqresp, linear
-from servotwin.cli import main
-from servotwin.equivalence import rate_limit
+from servotwin.analysis import freqresp, linear
+from servotwin.cli.main import main
+from servotwin.equivalence.derive import rate_limit
 from servotwin.params import EMA
 
 MODELS = [st.EHSA, EMA]

@@ -10,8 +10,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as hs
 
 import servotwin as st
-from servotwin import freqresp
-from servotwin.cli import main
+from servotwin.analysis import freqresp
+from servotwin.cli.main import main
 
 
 def nullgain(**changes):

@@ -17,9 +17,10 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import servotwin as stw
-from servotwin import EHSA, MSD, signals, sweep
-from servotwin.cli import main
+from servotwin import EHSA, MSD, sweep
+from servotwin.cli.main import main
 from servotwin.errors import ServotwinError
+from servotwin.models import signals
 
 CASES = settings(max_examples=60, deadline=None,
                  suppress_health_check=[HealthCheck.too_slow])

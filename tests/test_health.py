@@ -9,9 +9,10 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from servotwin import EHSA, ParameterError, evaluate, faults
-from servotwin.cli import main
-from servotwin.health import Threshold, prognose, track
+from servotwin import EHSA, ParameterError, faults
+from servotwin.cli.main import main
+from servotwin.monitoring import evaluate
+from servotwin.monitoring.health import Threshold, prognose, track
 
 K0 = 5e6
 
@@ -118,7 +119,8 @@ def test_health_outputs_interrupted_while_plotting_leave_no_folder(tmp_path, mon
     """An interrupt after three of the four files: no folder, no temporary beside it."""
     import signal
 
-    from servotwin import health, interrupt
+    from servotwin.base import interrupt
+    from servotwin.monitoring import health
 
     x = np.arange(1, 13.0)
     p = prognose(_table(K0 * (1 - 0.01 * x)), "Krel<80%", baseline=K0)

@@ -12,8 +12,9 @@ import numpy as np
 import pytest
 
 import servotwin as st
-from servotwin import EHSA, MSD, memory, records, signals, sweep
-from servotwin.cli import main
+from servotwin import EHSA, MSD, sweep
+from servotwin.base import memory, records
+from servotwin.cli.main import main
 from servotwin.errors import (
     InputFileError,
     OutputFileError,
@@ -23,6 +24,7 @@ from servotwin.errors import (
     StepSizeError,
     UnitError,
 )
+from servotwin.models import signals
 
 RECORD = "t,ComC,XJ\n" + "".join(f"{i * 1e-3:g},0.001,{1e-5 * i:g}\n" for i in range(40))
 TABLE = "t,value\n0,0\n0.01,0.001\n"
@@ -137,7 +139,7 @@ def test_a_fifo_is_refused_without_waiting_for_a_writer(capsys, where):
 
 def test_a_table_above_the_size_bound_is_refused(monkeypatch, where):
     inputs, _ = where
-    from servotwin import csvfile
+    from servotwin.base import csvfile
 
     monkeypatch.setattr(csvfile, "max_table_bytes", lambda: 10)
     with pytest.raises(InputFileError, match="MiB allowed"):
@@ -301,7 +303,7 @@ def test_files_are_written_with_the_users_umask(tmp_path):
 
 
 def test_validity_looks_at_out_before_computing_the_map(capsys, where, monkeypatch):
-    from servotwin import validity
+    from servotwin.analysis import validity
 
     def never(*args, **kwargs):
         raise AssertionError("the map was computed")
@@ -318,7 +320,8 @@ def test_folder_outputs_refuse_missing_parents_as_files_do(capsys, where, comman
 
 
 def test_a_folder_output_is_whole_or_absent_when_writing_fails(tmp_path, monkeypatch):
-    from servotwin import files, validity
+    from servotwin.analysis import validity
+    from servotwin.base import files
 
     calls = []
 
@@ -360,7 +363,7 @@ def test_well_formed_addresses_pass_the_check():
 def test_a_long_sweep_announces_its_size_and_duration_off_a_terminal(capsys):
     import argparse
 
-    from servotwin import cli_sweep
+    from servotwin.cli import sweep as cli_sweep
 
     args = argparse.Namespace(t_end=0.05, dt=1e-5)
     vary = {"GAP": np.ones(200_000)}
@@ -427,7 +430,7 @@ def _stream_bytes(data, tmp_path, *extra):
     feed = tmp_path / "stdin"
     feed.write_bytes(data)
     with open(feed, "rb") as stdin:
-        done = subprocess.run([sys.executable, "-m", "servotwin.cli", "monitor", "--stream",
+        done = subprocess.run([sys.executable, "-m", "servotwin.cli.main", "monitor", "--stream",
                                "--model", "msd", *extra], stdin=stdin, capture_output=True, check=False,
                               text=True, timeout=60, cwd=tmp_path)
     return done.returncode, done.stdout.splitlines(), done.stderr.splitlines()
@@ -467,7 +470,7 @@ def test_a_stream_from_dev_zero_is_one_line_at_once(tmp_path):
     import sys
 
     with open("/dev/zero", "rb") as stdin:
-        done = subprocess.run([sys.executable, "-m", "servotwin.cli", "monitor", "--stream"],
+        done = subprocess.run([sys.executable, "-m", "servotwin.cli.main", "monitor", "--stream"],
                               stdin=stdin, capture_output=True, text=True, timeout=60,
                               check=False)
     assert done.returncode == 2 and done.stdout == ""

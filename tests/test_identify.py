@@ -7,19 +7,12 @@ import json
 import numpy as np
 import pytest
 
-from servotwin import (
-    EHSA,
-    ParameterError,
-    equivalent,
-    evaluate,
-    faults,
-    identify,
-    signals,
-    simulate,
-)
-from servotwin.cli import main
-from servotwin.monitor import Monitor, apparent
-from servotwin.records import Record
+from servotwin import EHSA, ParameterError, equivalent, faults, simulate
+from servotwin.base.records import Record
+from servotwin.cli.main import main
+from servotwin.models import signals
+from servotwin.monitoring import evaluate, identify
+from servotwin.monitoring.monitor import Monitor, apparent
 
 P = EHSA.default()
 FORMULA = equivalent(P).msd  # eqs. 4-8: the truth for the full model's data

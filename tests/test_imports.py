@@ -7,22 +7,40 @@ is a circle of modules that cannot be understood, tested or moved one at a time.
 
 import ast
 import importlib
+import sys
+import warnings
 from pathlib import Path
 
 import pytest
 
 import servotwin
+from servotwin._moved import MOVED
 
 PACKAGE = Path(servotwin.__file__).parent
 
 # The one cycle still closed by a deferred import: Monitor.from_calibration reads the
-# calibration file with servotwin.calibrate, which builds on the monitor. It goes when
+# calibration file with servotwin.monitoring.calibrate, which builds on the monitor. It goes when
 # the calibration's reading moves below the monitor (or callers take the monitor from
 # calibrate). The test fails on any other cycle, and on an entry here that no longer
 # closes one.
 PENDING = {
-    ("servotwin.monitor", "servotwin.calibrate"),
+    ("servotwin.monitoring.monitor", "servotwin.monitoring.calibrate"),
 }
+
+# The stages, bottom up: a module imports from its own stage or those below, never above.
+LAYERS = [
+    ("servotwin.errors", "servotwin._moved"),
+    ("servotwin.base",),
+    ("servotwin.params",),
+    ("servotwin.models",),
+    ("servotwin.equivalence", "servotwin.reference"),
+    ("servotwin.simulation",),
+    ("servotwin.analysis",),
+    ("servotwin.monitoring",),
+    ("servotwin.export",),
+    ("servotwin.app",),
+    ("servotwin.cli",),
+]
 
 # The names `import servotwin` offered before the layout work: none may go.
 PUBLIC = ["EHSA", "EMA", "MSD", "Comparison", "Equivalent", "InputFileError", "Monitor",
@@ -101,9 +119,34 @@ def cycles(edges):
 
 def test_the_walk_finds_the_cli_modules_and_their_imports():
     edges = graph()
-    assert "servotwin.cli_common" in edges["servotwin.cli_monitor"]
-    assert {"servotwin.cli_sweep", "servotwin.cli_monitor"} <= edges["servotwin.cli"]
-    assert "servotwin.models.core" in edges["servotwin.models.msd"]  # relative, two dots
+    assert "servotwin.cli.common" in edges["servotwin.cli.monitor"]
+    assert {"servotwin.cli.sweep", "servotwin.cli.monitor"} <= edges["servotwin.cli.main"]
+    assert "servotwin.models.core" in edges["servotwin.models.msd"]  # relative, one dot
+    assert "servotwin.base.units" in edges["servotwin.cli.common"]  # relative, two dots
+
+
+def layer(name):
+    """The index in LAYERS of the stage module `name` belongs to."""
+    for i, stage in enumerate(LAYERS):
+        if any(name == s or name.startswith(s + ".") for s in stage):
+            return i
+    raise AssertionError(f"{name} belongs to no stage of LAYERS: place it")
+
+
+def upward(edges):
+    """The imports (a, b) of `edges` where b stands on a higher stage than a."""
+    return [(a, b) for a, deps in sorted(edges.items()) if a != "servotwin"
+            for b in sorted(deps) if b != "servotwin" and layer(b) > layer(a)]
+
+
+def test_every_module_belongs_to_a_stage_and_imports_from_below():
+    assert upward(graph()) == []
+
+
+def test_an_import_from_above_is_caught():
+    edges = {"servotwin.monitoring.health": {"servotwin.cli.common", "servotwin.base.files"},
+             "servotwin.analysis.sweep": {"servotwin.simulation.batch"}}
+    assert upward(edges) == [("servotwin.monitoring.health", "servotwin.cli.common")]
 
 
 def test_a_circle_is_found_when_there_is_one():
@@ -114,9 +157,9 @@ def test_a_circle_is_found_when_there_is_one():
 def test_the_command_line_imports_its_shared_helpers_from_below():
     edges = graph()
     for name in edges:
-        if name.startswith("servotwin.cli_"):
-            assert "servotwin.cli" not in edges[name], f"{name} imports cli.py back"
-    assert not {n for n in edges["servotwin.cli_common"] if n.startswith("servotwin.cli")}
+        if name.startswith("servotwin.cli.") and name != "servotwin.cli.__main__":
+            assert "servotwin.cli.main" not in edges[name], f"{name} imports cli.main back"
+    assert not {n for n in edges["servotwin.cli.common"] if n.startswith("servotwin.cli")}
 
 
 def test_the_import_graph_has_no_cycle_beyond_the_pending_ones():
@@ -139,6 +182,32 @@ def test_every_public_name_still_imports(name):
 
 def test_every_module_imports_on_its_own():
     for name in sorted(modules()):
-        if name.startswith("servotwin.app") or name == "servotwin.prognostics":
+        if name.startswith("servotwin.app") or name == "servotwin.monitoring.prognostics":
             continue  # optional extras (panel, progpy): their own tests import them
-        importlib.import_module(name)
+        if name != "servotwin.cli.__main__":  # runs the command line
+            importlib.import_module(name)
+
+
+@pytest.mark.parametrize("old", sorted(MOVED))
+def test_a_module_of_the_flat_layout_still_imports_by_its_old_name(old, monkeypatch):
+    monkeypatch.delitem(sys.modules, f"servotwin.{old}", raising=False)  # as if the first
+    with pytest.warns(DeprecationWarning, match=f"servotwin.{MOVED[old]}"):
+        module = importlib.import_module(f"servotwin.{old}")
+    assert module is importlib.import_module(f"servotwin.{MOVED[old]}")
+    assert module.__spec__.name == f"servotwin.{MOVED[old]}"  # not renamed by the alias
+
+
+def test_the_old_names_leave_the_functions_of_the_namespace_alone():
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)
+        importlib.import_module("servotwin.results")  # an old name: binds it on servotwin
+
+    assert callable(servotwin.simulate) and callable(servotwin.compare)
+    assert servotwin.faults is importlib.import_module("servotwin.monitoring.faults")
+
+
+def test_every_old_name_is_a_module_that_moved():
+    assert set(MOVED) <= {"cli_" + n for n in ("common", "analysis", "monitor", "sweep",
+                                              "export")} | {
+        name.rpartition(".")[2] for name in modules() if name.count(".") == 2}
+    assert not {old for old in MOVED if f"servotwin.{old}" in modules()}

@@ -6,7 +6,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as hs
 
 import servotwin as st
-from servotwin import linear
+from servotwin.analysis import linear
 from servotwin.errors import ParameterError
 from servotwin.params import EMA
 

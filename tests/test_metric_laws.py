@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 import servotwin as st
-from servotwin.metrics import of_result, step_metrics
-from servotwin.results import Result
+from servotwin.analysis.metrics import of_result, step_metrics
+from servotwin.simulation.results import Result
 
 T0 = 0.5  # [s] the records below start here, not at 0
 # A piecewise-linear record on an uneven grid, its kinks on samples: falling from 2 at T0

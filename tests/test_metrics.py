@@ -8,7 +8,7 @@ from scipy.optimize import brentq
 
 import servotwin as st
 from analytic import step_y
-from servotwin.metrics import of_result
+from servotwin.analysis.metrics import of_result
 from servotwin.params import EMA
 
 

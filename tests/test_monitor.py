@@ -12,10 +12,11 @@ import scipy.integrate
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from servotwin import EHSA, MSD, ParameterError, evaluate, faults
+from servotwin import EHSA, MSD, ParameterError, faults
 from servotwin import simulate as st_simulate
-from servotwin.cli import main
-from servotwin.monitor import Monitor, apparent, cusum_threshold
+from servotwin.cli.main import main
+from servotwin.monitoring import evaluate
+from servotwin.monitoring.monitor import Monitor, apparent, cusum_threshold
 
 MSD0 = MSD.default()
 DT = 1e-4

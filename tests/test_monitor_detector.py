@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from servotwin import EHSA, ParameterError
-from servotwin.monitor import Monitor, cusum_threshold
+from servotwin.monitoring.monitor import Monitor, cusum_threshold
 
 P = EHSA.default()
 DT = 1e-4

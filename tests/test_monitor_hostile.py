@@ -11,8 +11,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from servotwin import MSD, ParameterError
-from servotwin.cli import main
-from servotwin.monitor import INVALID, Monitor
+from servotwin.cli.main import main
+from servotwin.monitoring.monitor import INVALID, Monitor
 
 MSD0 = MSD.default()
 DT = 1e-4

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import servotwin as st
-from servotwin.paper import cases
+from servotwin.analysis.paper import cases
 
 CASES = {c.name: c for c in cases()}
 

@@ -20,8 +20,9 @@ import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
-from servotwin import ParameterError, SignalError, UnitError, signals
-from servotwin.cli import main
+from servotwin import ParameterError, SignalError, UnitError
+from servotwin.cli.main import main
+from servotwin.models import signals
 from servotwin.params import EHSA, EMA, MSD
 
 MODELS = [EHSA, EMA, MSD]

@@ -9,9 +9,10 @@ progpy = pytest.importorskip("progpy")
 
 from progpy.predictors import MonteCarlo
 
-from servotwin import EHSA, evaluate, faults
-from servotwin.calibrate import calibrate
-from servotwin.prognostics import follow, krel_filter
+from servotwin import EHSA, faults
+from servotwin.monitoring import evaluate
+from servotwin.monitoring.calibrate import calibrate
+from servotwin.monitoring.prognostics import follow, krel_filter
 
 AILERON = EHSA.default().replace(  # ../shared/examples/aileron.toml, inlined
     GAP=0.865, CorM=0.01, KSF=50.0, GM=1.9, valve_order=2, WSV=628.0, ZSV=0.7, XSM=3.8e-4,

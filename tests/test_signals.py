@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import servotwin as st
-from servotwin import signals
+from servotwin.models import signals
 
 T = np.linspace(0.0, 0.2, 20001)
 

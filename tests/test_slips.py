@@ -17,7 +17,7 @@ from hypothesis import strategies as st_
 
 import servotwin as st
 from servotwin import EHSA, EMA, ParameterError, StepSizeError
-from servotwin.cli import main
+from servotwin.cli.main import main
 from servotwin.params import slips
 from servotwin.params.effect import IneffectiveParameterWarning
 
@@ -157,7 +157,7 @@ def test_sweep_and_monte_carlo_refuse(capsys):
 
 
 def test_validity_refuses_an_axis_without_effect_and_defaults_to_one_that_acts():
-    from servotwin import validity
+    from servotwin.analysis import validity
 
     y = validity.axis(SECOND, "TSV", 1e-5, 1e-3, n=2)
     with pytest.raises(ParameterError, match="TSV has no effect"):

@@ -6,9 +6,9 @@ import xarray as xr
 
 import servotwin as st
 from servotwin import sweep
-from servotwin.batch import simulate_batch
-from servotwin.cli import main
+from servotwin.cli.main import main
 from servotwin.errors import OutputFileError, ParameterError
+from servotwin.simulation.batch import simulate_batch
 
 STEP = "step:0.9mm"
 T_END = 0.01

@@ -9,7 +9,7 @@ import pint
 import pytest
 
 import servotwin as st
-from servotwin.metrics import keys, of_batch, of_result, table, unit_of
+from servotwin.analysis.metrics import keys, of_batch, of_result, table, unit_of
 
 UREG = pint.UnitRegistry()
 

@@ -9,7 +9,7 @@ import pytest
 
 import servotwin as st
 from servotwin import ParameterError
-from servotwin.monitor import Monitor, activity, lagged_damping, model_error_features
+from servotwin.monitoring.monitor import Monitor, activity, lagged_damping, model_error_features
 
 P = st.EHSA.default()
 DT = 1e-4

@@ -33,7 +33,7 @@ def test_a_run_with_inputs_of_the_wrong_length_names_the_lengths_it_expects():
                          ids=["chirp", "negative chirp", "table"])
 def test_a_derivative_gain_reads_the_command_rate_the_reference_reads(command):
     # GAD acts on the command's rate: the core samples the rate of a chirp and a table
-    # itself; the adaptive reference takes it from the signal (servotwin.signals). The
+    # itself; the adaptive reference takes it from the signal (servotwin.models.signals). The
     # chirps end at a given t1: one whose sweep spans "the run" (t1 None) takes its span
     # from the times it is evaluated at, which the reference's pointwise calls do not give.
     import warnings
@@ -50,7 +50,7 @@ def test_a_derivative_gain_reads_the_command_rate_the_reference_reads(command):
 
 class _Sampled(st.signals.Signal):
     """`signal` as a user's own Signal: the core cannot sample it, so the MSD steps on
-    its values and rates sampled by servotwin.signals (whose rate is the derivative of
+    its values and rates sampled by servotwin.models.signals (whose rate is the derivative of
     its value: test_signals.py)."""
 
     def __init__(self, signal):
@@ -70,7 +70,7 @@ class _Sampled(st.signals.Signal):
 def test_the_core_samples_a_commands_rate_as_the_signal_defines_it(command):
     # Crel: the MSD reads the command's rate (its right and left limits at each step),
     # which the core samples itself; the same MSD on the signal sampled by
-    # servotwin.signals moves the same.
+    # servotwin.models.signals moves the same.
     p = st.MSD(Krel=5e7, Crel=4e4, Cass=1e5)
     core = st.simulate(p, command, t_end=0.04)
     sampled = st.simulate(p, _Sampled(command), t_end=0.04)

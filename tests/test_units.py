@@ -11,9 +11,9 @@ from decimal import Decimal
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from servotwin import units
+from servotwin.base import units
+from servotwin.base.units import to_si
 from servotwin.params import EHSA, EMA, MSD
-from servotwin.units import to_si
 
 PREFIXES = {"n": -9, "u": -6, "m": -3, "c": -2, "": 0, "k": 3, "M": 6}
 

@@ -6,11 +6,11 @@ import pandas as pd
 import pytest
 
 import servotwin as st
-from servotwin import linear, validity
-from servotwin.cli import main
-from servotwin.compare import compare
+from servotwin.analysis import linear, validity
+from servotwin.analysis.compare import compare
+from servotwin.analysis.validity import Axis, ValidityMap
+from servotwin.cli.main import main
 from servotwin.params import EMA
-from servotwin.validity import Axis, ValidityMap
 
 
 def test_default_ehsa_is_valid_at_the_paper_step_and_not_past_spool_saturation():

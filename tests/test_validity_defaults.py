@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 import servotwin as st
-from servotwin import validity
-from servotwin.cli import main
+from servotwin.analysis import validity
+from servotwin.cli.main import main
 from servotwin.params import EMA
 
 

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..equivalence import LAG_LIMIT, RULES, STIFFNESS_LIMIT, crossover
+from ..equivalence.derive import LAG_LIMIT, RULES, STIFFNESS_LIMIT, crossover
 from ..params import EHSA
 
 DECADE = 10.0  # a mode a decade above the crossover leaves the loop alone

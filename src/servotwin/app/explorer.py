@@ -16,10 +16,10 @@ import warnings
 
 import numpy as np
 
-from ..compare import compare
-from ..equivalence import crossover
+from ..analysis.compare import compare
+from ..analysis.paper import MODELS
+from ..equivalence.derive import crossover
 from ..errors import InputFileError, ParameterError, ServotwinError
-from ..paper import MODELS
 from ..params.effect import IneffectiveParameterWarning, inactive
 from . import checks, fields, scenario, traces
 
@@ -169,14 +169,14 @@ class Explorer:
     def validity(self, x="", y="", n=20):
         """The validity map of the current set over axes given as the command line's
         NAME:LO:HI[:N] (blank: the library's default axes)."""
-        from .. import validity
+        from ..analysis import validity
 
         ax = validity.parse_axis(self.params, x, n) if x.strip() else None
         ay = validity.parse_axis(self.params, y, n) if y.strip() else None
         return validity.validity_map(self.params, ax, ay, n=n)
 
     def frequency_response(self):
-        from .. import freqresp
+        from ..analysis import freqresp
 
         return freqresp.analyse(self.params)
 
@@ -286,7 +286,7 @@ def _bandwidth_text(w):
 
 def png(fig, dpi=110):
     """A matplotlib figure as PNG bytes; the figure is closed."""
-    from ..plots import plt
+    from ..base.plots import plt
 
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=dpi)

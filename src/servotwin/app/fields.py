@@ -11,7 +11,7 @@ import functools
 import math
 from dataclasses import dataclass
 
-from ..units import from_si, to_si
+from ..base.units import from_si, to_si
 
 # The paper's blocks (Fig. 4 for the EHSA, Fig. 8 for the EMA). A name a set does not
 # have is left out, so a group may list a field that only some versions carry.

@@ -20,12 +20,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import signals
-from ..equivalence import equivalent, linear_step
+from ..analysis.linear import accurate_dt
+from ..base.units import to_si
+from ..equivalence.derive import equivalent, linear_step
 from ..errors import StepSizeError
-from ..linear import accurate_dt
-from ..simulate import DEFAULT_T_END
-from ..units import to_si
+from ..models import signals
+from ..simulation.simulate import DEFAULT_T_END
 from .fields import number_text
 
 # The fields of a scenario, with what each takes (the page's tooltips).

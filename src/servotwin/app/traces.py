@@ -12,8 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..metrics import LIMIT_OF
-from ..plots import SHOWN, SHOWN_CHANNEL
+from ..analysis.metrics import LIMIT_OF
+from ..base.plots import SHOWN, SHOWN_CHANNEL
 
 MAX_POINTS = 600
 NEAR = 0.5  # a limit is drawn once the signal reaches this share of it

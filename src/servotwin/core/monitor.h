@@ -1,4 +1,4 @@
-/* The streaming fault monitor's recurrence (servotwin.monitor): the equivalent
+/* The streaming fault monitor's recurrence (servotwin.monitoring.monitor): the equivalent
  * mass-spring-damper (msd.h) stepped open loop on the command from one sample to the
  * next, the residual r = XJ - prediction (less the calibrated model error), its
  * threshold and two-sided CUSUM tests.

@@ -1,5 +1,5 @@
 /* Command and load signals sampled inside the core, so that a run needs no sampled
- * input arrays (the Python side's servotwin.signals, evaluated here per grid time).
+ * input arrays (the Python side's servotwin.models.signals, evaluated here per grid time).
  *
  * A signal is a sum of parts, given as one flat array of doubles: ST_PART doubles per
  * part, [kind, p1, p2, p3, p4, t0], then the knots of any tables. An empty sum is the

@@ -3,7 +3,7 @@
 import math
 import xml.etree.ElementTree as ET
 
-from ..units import registry
+from ..base.units import registry
 
 # FMI's BaseUnit exponents from pint's base units
 BASE = {"kilogram": "kg", "meter": "m", "second": "s", "ampere": "A", "kelvin": "K",

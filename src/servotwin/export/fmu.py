@@ -18,11 +18,11 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import stepsize
-from ..equivalence import equivalent as equivalent_of
+from ..equivalence.derive import equivalent as equivalent_of
 from ..errors import OutputFileError, ParameterError
 from ..params import EHSA, EMA, MSD
-from ..simulate import FULL_MODELS, fastest_modes, steps
+from ..simulation import stepsize
+from ..simulation.simulate import FULL_MODELS, fastest_modes, steps
 from . import compiler, description
 from .variables import VR_DX, indicators, kind_of, variables
 

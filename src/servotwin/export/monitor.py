@@ -16,7 +16,7 @@ from importlib import resources
 from pathlib import Path
 
 from ..errors import OutputFileError, ParameterError
-from ..monitor import _CONST, Monitor
+from ..monitoring.monitor import _CONST, Monitor
 
 HEADER = """\
 /* The servotwin monitor of one actuator ({label}), written by `servotwin export monitor`.

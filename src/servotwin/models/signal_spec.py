@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 
-from .. import signals
+from . import signals
 
 PART = 6
 STEP, RAMP, SINE, CHIRP, TABLE = 1, 2, 3, 4, 5

@@ -5,4 +5,7 @@ from .ehsa import EHSA
 from .ema import EMA
 from .msd import MSD
 
-__all__ = ["EHSA", "EMA", "MSD", "ParamSet"]
+# The models by the names the command line, files and results give them.
+MODELS = {"ehsa": EHSA, "ema": EMA, "msd": MSD}
+
+__all__ = ["EHSA", "EMA", "MODELS", "MSD", "ParamSet"]

@@ -21,10 +21,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .. import numbers
+from ..base import numbers
+from ..base.readers import MAX_PARAMS_BYTES, read_text
+from ..base.units import from_si, to_si
 from ..errors import InputFileError, ParameterError, ServotwinError
-from ..readers import MAX_PARAMS_BYTES, read_text
-from ..units import from_si, to_si
 from .effect import IneffectiveParameterWarning, inactive
 from .slips import slip_text, with_slips
 
@@ -236,7 +236,7 @@ class ParamSet:
     def _repr_html_(self):
         """The set as a table: each parameter in its usual unit, with what it means;
         those off the defaults marked."""
-        from ..summary import table
+        from ..base.summary import table
 
         off = set(self.off_default())
         rows = [(name + (" *" if name in off else ""), self.shown(name), self.spec(name).doc)

@@ -4,8 +4,8 @@ Karnopp friction, the inputs, and the solve_ivp driver that restarts on ideal st
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from .. import signals
 from ..errors import ParameterError
+from ..models import signals
 
 
 def clip(x, limit):

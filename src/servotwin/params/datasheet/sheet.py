@@ -13,8 +13,8 @@ import re
 import tomllib
 from dataclasses import dataclass
 
+from ...base.units import UNREADABLE, read
 from ...errors import InputFileError, ParameterError, UnitError
-from ...units import UNREADABLE, read
 
 _RATIO = re.compile(r"^\s*([-+]?[\d.]+(?:[eE][-+]?\d+)?)\s*:\s*([-+]?[\d.]+(?:[eE][-+]?\d+)?)\s*$")
 
