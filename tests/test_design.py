@@ -181,7 +181,7 @@ def test_cli_text_names_the_limits(capsys):
 def test_cli_bad_targets_exit_2_with_one_line(capsys):
     assert main(["design", "ehsa", "--wn", "500", "--zeta", "0.7"]) == 2
     err = capsys.readouterr().err
-    assert err.count("\n") == 1 and err.startswith("servotwin: error: zeta = 0.7")
+    assert err.count("\n") == 1 and err.startswith("servotwin: error: --zeta 0.7 at")
     assert main(["design", "msd", "--wn", "1500", "--zeta", "0.7"]) == 2
     assert main(["design", "ehsa", "--wn", "fast", "--zeta", "0.7"]) == 2
     assert "--wn" in capsys.readouterr().err

@@ -108,7 +108,7 @@ def parser(command=None):
 
 def _check_outputs(args):
     if args.out is not None:
-        check_output(args.out)
+        check_output(args.out, what="--out")
     if args.plot is not None:
         check_output(args.plot, PLOT_FORMATS, "--plot")
 
@@ -303,7 +303,7 @@ def _main(argv):
             sys.stdout.flush()  # a closed pipe shows here, inside the handler below
         except ServotwinError as exc:
             text = _with_slips(args, str(exc)) if isinstance(exc, slips.CARRIERS) else str(exc)
-            text = flag_wording(text)
+            text = flag_wording(text, getattr(args, "flag_of", {}))
             print(f"servotwin: error: {text}", file=sys.stderr)
             return EXIT_BAD_INPUT
         except (OverflowError, ZeroDivisionError, FloatingPointError) as exc:

@@ -5,7 +5,7 @@
 
 import math
 
-from .cli_common import PLOT_FORMATS, _add_params, _count, _seconds, load_params
+from .cli_common import PLOT_FORMATS, _add_params, _count, _seconds, flags, load_params
 from .errors import ParameterError
 from .files import check_output, json_text
 from .units import from_si, to_si
@@ -133,8 +133,10 @@ def cmd_validity(args):
 
     check_folder(args.out)  # before the map is computed
     p = load_params(args)
-    x = validity.parse_axis(p, args.x, args.n) if args.x else None
-    y = validity.parse_axis(p, args.y, args.n) if args.y else None
+    with flags(axis="--x"):
+        x = validity.parse_axis(p, args.x, args.n) if args.x else None
+    with flags(axis="--y"):
+        y = validity.parse_axis(p, args.y, args.n) if args.y else None
     m = validity.validity_map(p, x, y, t_end=args.t_end, n=args.n)
     text = validity.write(m, args.out, _name(args))
     if args.json:
@@ -145,8 +147,11 @@ def cmd_validity(args):
 
 
 def cmd_design(args):
-    from .design import design
+    from .design import design, targets_given
 
+    if not targets_given(args.wn, args.zeta, args.bandwidth, args.overshoot):
+        raise ParameterError("design: give --wn and --zeta, or --bandwidth (and optionally "
+                             "--overshoot)")
     d = design(load_params(args), _rad_s("--wn", args.wn), _fraction("--zeta", args.zeta),
                _rad_s("--bandwidth", args.bandwidth), _fraction("--overshoot", args.overshoot),
                args.damping, args.step, args.phase_margin, args.fit)

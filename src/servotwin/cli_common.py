@@ -3,6 +3,8 @@ the parameter set from MODEL, --params and --set, argparse types for times and c
 and a progress bar. The commands (cli.py, cli_*.py) import it; it imports none of them."""
 
 import argparse
+import contextlib
+import re
 import sys
 
 from .errors import ParameterError, ServotwinError, UnitError
@@ -15,6 +17,22 @@ PLOT_FORMATS = {".png", ".svg", ".pdf"}
 class _Parser(argparse.ArgumentParser):
     def error(self, message):
         raise ServotwinError(f"{self.prog}: {message}")
+
+    def parse_known_args(self, args=None, namespace=None):
+        """As argparse's, and the namespace keeps `flag_of`, {argument: flag} of the
+        command run: a subcommand's parser returns first, so its flags are the ones kept."""
+        namespace, extras = super().parse_known_args(args, namespace)
+        if not hasattr(namespace, "flag_of"):
+            namespace.flag_of = flags_of(self)
+        return namespace, extras
+
+
+def flags_of(parser):
+    """{argument: flag} of a parser's options: t_end -> --t-end, phase_margin ->
+    --phase-margin (the library's arguments are the options' dests)."""
+    return {action.dest: long[0] for action in parser._actions
+            if (long := [o for o in action.option_strings if o.startswith("--")])
+            and action.dest not in ("help", "version")}
 
 
 def _model_sets():
@@ -96,14 +114,32 @@ def progress(desc, unit):
     return wrap
 
 
-# The library's errors name its arguments; the command line names its flags instead.
-FLAGS = (("command rate", "--command rate"), ("command", "--command"), ("load", "--load"),
-         ("x0", "--x0"))
+# The library's errors begin with the argument they are about: "command: ...",
+# "samples 0: ...", "wn = 5 rad/s ...", "vary GAP: ...". The command line names the flag
+# instead. An argument is taken as the head when a colon, an "=", a value (a quote, a
+# digit, a sign, a bracket, a capital) or one word and a colon follows it, so that a
+# message that merely begins with a word that is also an option is left as it is.
+_HEAD = re.compile(r"(?P<argument>[a-z_][a-z0-9_]*)"
+                   r"(?P<sep> = |=|:| (?=[\'\"0-9+\-.(\[<A-Z])| (?=[^\s:]+: ))")
 
 
-def flag_wording(message):
-    """`message` with a leading argument name ("command: ...") given as its flag."""
-    for argument, flag in FLAGS:
-        if message.startswith(f"{argument}: "):
-            return flag + message[len(argument):]
-    return message
+def flag_wording(message, flag_of):
+    """`message` with its leading argument (a key of `flag_of`, {argument: flag}) given
+    as its flag: "wn = 5 rad/s ..." -> "--wn 5 rad/s ...", "command: ..." -> "--command:
+    ...". A message about no argument, or one the command has no flag for, is kept."""
+    m = _HEAD.match(message)
+    if not m or m["argument"] not in flag_of:
+        return message
+    sep = " " if m["sep"] == " = " else m["sep"]
+    return flag_of[m["argument"]] + sep + message[m.end():]
+
+
+@contextlib.contextmanager
+def flags(**flag_of):
+    """Errors raised inside that begin with one of these arguments name its flag
+    instead, for a call whose argument the command's flag feeds under another name:
+    `with flags(spec="--vary"): sweep.axis(name, spec, cls)`."""
+    try:
+        yield
+    except ServotwinError as exc:
+        raise type(exc)(flag_wording(str(exc), flag_of)) from None

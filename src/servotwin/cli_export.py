@@ -8,7 +8,7 @@
 `add_parsers(subparsers)` adds them to the main `servotwin` parser.
 """
 
-from .cli_common import _add_params, _Parser, _seconds, load_params
+from .cli_common import _add_params, _Parser, _seconds, flags, load_params
 from .cli_monitor import DEFAULT_FALSE_ALARM_RATE, DEFAULT_STREAM_DT, _add_model, _positive
 from .errors import ParameterError
 
@@ -52,7 +52,8 @@ def cmd_fmu(args):
     if args.equivalent and args.model == "msd":
         raise ParameterError("--equivalent: the msd model is its own equivalent")
     out = args.out or f"{args.model}{'_equivalent' if args.equivalent else ''}.fmu"
-    path = export_fmu(p, out, fmi=args.fmi, equivalent=args.equivalent, dt=args.dt)
+    with flags(path="--out"):
+        path = export_fmu(p, out, fmi=args.fmi, equivalent=args.equivalent, dt=args.dt)
     what = f"the equivalent MSD of the {args.model.upper()}" if args.equivalent else \
         args.model.upper()
     print(f"wrote {path}: FMI {args.fmi}.0 model exchange and co-simulation of {what}")

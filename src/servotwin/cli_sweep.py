@@ -73,7 +73,7 @@ def add_parsers(subparsers):
 
 def cmd_sweep(args):
     if args.out:
-        check_output(args.out, sweep.OUTPUTS)
+        check_output(args.out, sweep.OUTPUTS, "--out")
     if args.plot:
         check_output(args.plot, sweep.FIGURES, "--plot")
     base = cli.load_params(args)
@@ -127,8 +127,9 @@ def _runs(args, base):
     if args.vary and args.tolerance:
         raise ParameterError("--vary and --tolerance: give a sweep or a Monte Carlo, not both")
     if args.tolerance:
-        tolerances = [sweep.tolerance(*_pair(item, "--tolerance"), base)
-                      for item in args.tolerance]
+        with cli.flags(spec="--tolerance"):
+            tolerances = [sweep.tolerance(*_pair(item, "--tolerance"), base)
+                          for item in args.tolerance]
         vary = sweep.monte_carlo(base, tolerances, args.samples, args.seed)
         attrs = {"seed": args.seed, "samples": args.samples,
                  "tolerances": "; ".join(args.tolerance)}
@@ -141,7 +142,8 @@ def _runs(args, base):
         name, spec = _pair(item, "--vary")
         if name in axes:
             raise ParameterError(f"--vary {name}: given twice; give each axis once")
-        axes[name] = sweep.axis(name, spec, cls)
+        with cli.flags(spec="--vary"):
+            axes[name] = sweep.axis(name, spec, cls)
     if args.plot and len(axes) > 2:
         raise ParameterError(f"--plot: a figure shows one or two --vary axes, not {len(axes)}")
     return axes, sweep.grid(axes), {"vary": "; ".join(args.vary)}

@@ -84,11 +84,17 @@ def affine_map(p):
     return k, zero.Cass, zero.M, zero.Kass
 
 
+def targets_given(wn=None, zeta=None, bandwidth=None, overshoot=None):
+    """Whether the targets are one of the two allowed sets: wn and zeta, or a bandwidth
+    (and optionally an overshoot)."""
+    return (wn is None) == (zeta is None) and (wn is None) != (bandwidth is None) \
+        and (wn is None or overshoot is None)
+
+
 def targets(wn=None, zeta=None, bandwidth=None, overshoot=None):
     """(wn [rad/s], zeta [-]) from wn and zeta, or from a bandwidth and an overshoot;
     (None, None) for a bandwidth alone (its design has no damping target)."""
-    if (wn is None) != (zeta is None) or (wn is None) == (bandwidth is None) \
-            or (wn is not None and overshoot is not None):
+    if not targets_given(wn, zeta, bandwidth, overshoot):
         raise ParameterError("design: give either wn and zeta, or a bandwidth (and "
                              "optionally an overshoot)")
     if wn is None:
@@ -190,7 +196,7 @@ def design(p, wn=None, zeta=None, bandwidth=None, overshoot=None, damping="GAS",
         raise ParameterError("design: a bandwidth and an overshoot need damping by GAS; GAD "
                              "adds a zero for which the second-order laws do not hold")
     if fit not in ("full", "equivalent"):
-        raise ParameterError(f"design: fit = {fit!r} is not allowed; use full or equivalent")
+        raise ParameterError(f"fit = {fit!r} is not allowed; use 'full' or 'equivalent'")
     if phase_margin is not None:
         _positive("phase_margin", phase_margin, "deg")
     if type(p) not in FULL_MODELS:
@@ -234,7 +240,7 @@ def _refuse_unstable(q):
             f"design: with {', '.join(f'{k} = {getattr(q, k):.4g}' for k in DAMPING + ('GAP',))} "
             f"(SI) the full model's loop is unstable (pole {worst:.4g} rad/s): its valve or "
             "coil dynamics cannot follow the equivalent's design; ask for a lower bandwidth "
-            "or wn, or use --fit full")
+            "or wn, or fit the bandwidth on the full model (fit 'full')")
 
 
 def bandwidth_gains(p, bandwidth, overshoot=None, fit="full"):
@@ -363,9 +369,9 @@ def _nearest_margin(p, bandwidth, overshoot, fit, phase_margin):
 
 
 def _amount(step):
-    value, _ = signals.amount(step, ("m",), "--step")
+    value, _ = signals.amount(step, ("m",), "step")
     if value == 0:
-        raise ParameterError("--step 0 is not allowed; check the design with a non-zero step")
+        raise ParameterError("step 0 is not allowed; check the design with a non-zero step")
     return value
 
 

@@ -1,6 +1,9 @@
 """Output files are written whole or not at all: into a temporary file (or folder)
 beside the target, then renamed over it; with the permissions the user's umask gives,
-as any other program's files."""
+as any other program's files.
+
+An error names the output by `what`, the caller's argument ("out", "path"); the command
+line names its flag instead (cli_common.flag_wording)."""
 
 import contextlib
 import math
@@ -44,7 +47,7 @@ def atomic_path(path):
             os.remove(tmp)
 
 
-def check_folder(path, what="--out"):
+def check_folder(path, what="out"):
     """Refuse, before any work, an output folder that cannot be made or written: its
     parent must exist (missing parents are not made, as for files), and it must be a
     folder if it exists."""
@@ -63,7 +66,7 @@ def check_folder(path, what="--out"):
 
 
 @contextlib.contextmanager
-def atomic_folder(path, what="--out"):
+def atomic_folder(path, what="out"):
     """Yield a temporary folder to fill; on success its files are put in `path` (made
     if it does not exist), all of them or, on an error or an interrupt, none."""
     path = check_folder(path, what)
@@ -91,7 +94,7 @@ def _commit(tmp, path):
         os.replace(os.path.join(tmp, name), os.path.join(path, name))
 
 
-def check_output(path, allowed=FORMATS, what="--out"):
+def check_output(path, allowed=FORMATS, what="out"):
     """Refuse an output path whose kind we cannot write, before any work is done."""
     if not os.fspath(path).strip():
         raise OutputFileError(f"{what}: an empty name; give a file name ending in one of "
@@ -112,7 +115,7 @@ def check_output(path, allowed=FORMATS, what="--out"):
 
 def write_table(frame, path):
     """Write a pandas DataFrame as CSV or Parquet, whole or not at all."""
-    ext = check_output(path)
+    ext = check_output(path, FORMATS, "path")
     with atomic_path(path) as tmp:
         if ext == ".csv":
             frame.to_csv(tmp, index=False, float_format="%.10g")

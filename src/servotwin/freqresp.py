@@ -34,7 +34,7 @@ import numpy as np
 from scipy.interpolate import PchipInterpolator
 from scipy.optimize import brentq
 
-from . import linear, signals
+from . import linear, numbers, signals
 from .equivalence import equivalent, rate_limit
 from .errors import ParameterError, ResultError, SignalError
 from .params import MSD
@@ -441,6 +441,9 @@ def analyse(p, amplitudes=None, w=None, measured_w=None, dt=None):
     default_amplitudes)."""
     lo, hi = default_band(p)
     full = not isinstance(p, MSD)
+    if full and amplitudes is not None:  # every amplitude read before any measurement
+        one = isinstance(amplitudes, str) or numbers.is_number(amplitudes)
+        amplitudes = [amplitude(a) for a in ([amplitudes] if one else amplitudes)]
     if w is None:
         w = np.geomspace(lo, hi, POINTS)
         w = refined(w, p) if full else w
@@ -449,16 +452,16 @@ def analyse(p, amplitudes=None, w=None, measured_w=None, dt=None):
         amplitudes = default_amplitudes(p, curves[1]) if amplitudes is None else amplitudes
         if measured_w is None:
             measured_w = refined(np.geomspace(lo, hi, MEASURED_POINTS), p, RES_MEASURED)
-        curves += [measure(p, amplitude(a), measured_w, dt, guide=curves[1])
+        curves += [measure(p, a, measured_w, dt, guide=curves[1])
                    for a in amplitudes]
     return FrequencyResponse(p, curves)
 
 
 def amplitude(text):
     """A sine amplitude [m] (units allowed), which must be positive."""
-    value, _ = signals.amount(text, ("m",), "--amplitudes")
+    value, _ = signals.amount(text, ("m",), "amplitudes")
     if value <= 0:
-        raise SignalError(f"--amplitudes: {text!r} is not allowed; use a positive amplitude")
+        raise SignalError(f"amplitudes: {text!r} is not allowed; use a positive amplitude")
     return value
 
 

@@ -50,36 +50,38 @@ METRICS_HELD = 16  # metrics and limit fractions kept per run, at most
 # sweep axes ------------------------------------------------------------------------
 def axis(name, spec, cls):
     """The values of one axis: ``START:STOP[:lin|log]:N`` or ``V1,V2,...``; values may
-    carry units (``1e3 mA/m:1e5 mA/m:log:40``), a bare number is SI."""
-    _numeric(cls, name, "--vary")
+    carry units (``1e3 mA/m:1e5 mA/m:log:40``), a bare number is SI. An error names the
+    spec (``spec GAP='...'``); the command line's, its --vary."""
+    _numeric(cls, name, spec)
     if ":" not in spec:
         return np.array([_value(cls, name, item) for item in spec.split(",")])
     parts = spec.split(":")
     scale = parts[2].strip().lower() if len(parts) == 4 else "lin"
     if len(parts) not in (3, 4) or scale not in SCALES:
-        raise ParameterError(f"--vary {name}={spec!r}: expected START:STOP[:lin|log]:N or "
+        raise ParameterError(f"spec {name}={spec!r}: expected START:STOP[:lin|log]:N or "
                              "V1,V2,...")
     try:
         count = int(parts[-1])
     except ValueError:
         count = 0
     if count < 1:
-        raise ParameterError(f"--vary {name}={spec!r}: N = {parts[-1]!r} must be a whole "
+        raise ParameterError(f"spec {name}={spec!r}: N = {parts[-1]!r} must be a whole "
                              "number >= 1")
-    check_runs(count, 1, f"--vary {name}={spec!r}")
+    check_runs(count, 1, f"spec {name}={spec!r}")
     start, stop = _value(cls, name, parts[0]), _value(cls, name, parts[1])
     if scale == "log":
         if start <= 0 or stop <= 0:
-            raise ParameterError(f"--vary {name}={spec!r}: a log axis needs positive bounds")
+            raise ParameterError(f"spec {name}={spec!r}: a log axis needs positive bounds")
         return np.geomspace(start, stop, count)
     return np.linspace(start, stop, count)
 
 
-def _numeric(cls, name, option):
+def _numeric(cls, name, spec):
     """An unknown name fails (with suggestions), and so does a switch: it has no range."""
     if cls.spec(name).choices is not None:
-        raise ParameterError(f"{option} {name}: a switch ({', '.join(map(str, cls.spec(name).choices))}) "
-                             f"has no range or tolerance; use --set {name}=...")
+        raise ParameterError(f"spec {name}={spec!r}: {name} is a switch "
+                             f"({', '.join(map(str, cls.spec(name).choices))}) and has no "
+                             "range or tolerance; set it on the parameter set instead")
 
 
 def _value(cls, name, text):
@@ -116,19 +118,20 @@ class Tolerance:
 
 def tolerance(name, spec, base):
     """``2%`` (of the nominal value), ``0.01 mm`` (absolute, units allowed), each
-    optionally followed by ``:uniform`` or ``:normal``."""
+    optionally followed by ``:uniform`` or ``:normal``. An error names the spec
+    (``spec AJ='...'``); the command line's, its --tolerance."""
     cls = type(base)
-    _numeric(cls, name, "--tolerance")
-    refuse_inactive(base, [name], "--tolerance")
+    _numeric(cls, name, spec)
+    refuse_inactive(base, [name], "spec")
     if numbers.is_number(spec):  # an absolute width in SI
-        spec = repr(numbers.real(f"--tolerance {name}", spec, cls.spec(name).unit))
+        spec = repr(numbers.real(f"spec {name}", spec, cls.spec(name).unit))
     if not isinstance(spec, str):
-        raise ParameterError(f"--tolerance {name}={spec!r}: expected a width such as 2% or "
+        raise ParameterError(f"spec {name}={spec!r}: expected a width such as 2% or "
                              "0.01mm, optionally :uniform or :normal")
     text, _, dist = spec.partition(":")
     dist = dist.strip().lower() or "uniform"
     if dist not in DISTRIBUTIONS:
-        raise ParameterError(f"--tolerance {name}={spec!r}: distribution {dist!r} is not "
+        raise ParameterError(f"spec {name}={spec!r}: distribution {dist!r} is not "
                              f"allowed; use {' or '.join(DISTRIBUTIONS)}")
     text = text.strip()
     nominal = getattr(base, name)
@@ -136,12 +139,12 @@ def tolerance(name, spec, base):
         try:
             width = float(text[:-1]) / 100.0 * abs(nominal)
         except ValueError:
-            raise ParameterError(f"--tolerance {name}={spec!r}: {text!r} is not a "
+            raise ParameterError(f"spec {name}={spec!r}: {text!r} is not a "
                                  "percentage") from None
     else:
         width = _value(cls, name, text)
     if not math.isfinite(width) or width < 0 or not math.isfinite(abs(nominal) + 2 * width):
-        raise ParameterError(f"--tolerance {name}={spec!r}: the width must be finite, "
+        raise ParameterError(f"spec {name}={spec!r}: the width must be finite, "
                              ">= 0 and keep the draws within the float range")
     return Tolerance(name, width, dist)
 
@@ -149,10 +152,10 @@ def tolerance(name, spec, base):
 def monte_carlo(base, tolerances, samples, seed):
     """vary arrays of `samples` draws of each Tolerance around `base`'s values."""
     if not isinstance(samples, int) or samples < 1:
-        raise ParameterError(f"--samples {samples!r}: use a whole number >= 1")
+        raise ParameterError(f"samples {samples!r}: use a whole number >= 1")
     if not isinstance(seed, int) or seed < 0:
-        raise ParameterError(f"--seed {seed!r}: use a whole number >= 0")
-    check_runs(samples, len(tolerances), f"--samples {samples}")
+        raise ParameterError(f"seed {seed!r}: use a whole number >= 0")
+    check_runs(samples, len(tolerances), f"samples {samples}")
     return {t.name: t.draw(getattr(base, t.name), samples, seed) for t in tolerances}
 
 
@@ -188,7 +191,7 @@ def _run(base, vary, command, load, t_end, dt, keep, chunk, scheduler, progress,
         _si_array(type(base), name, values)
     size = chunk or chunk_size(base, t_end, dt, bool(extra))
     if not isinstance(size, int) or size < 1:
-        raise ParameterError(f"--chunk {size!r}: use a whole number >= 1")
+        raise ParameterError(f"chunk {size!r}: use a whole number >= 1")
     bounds = [(lo, min(runs, lo + size)) for lo in range(0, runs, size)]
     jobs = [{k: v[lo:hi] for k, v in vary.items()} for lo, hi in bounds]
     args = (command, load, t_end, dt, keep, tuple(extra))
@@ -259,7 +262,7 @@ def _on_dask(scheduler, base, jobs, args, progress, runs, deadline=None):
         try:
             client = Client(address, timeout=f"{CONNECT_TIMEOUT}s")
         except OSError as exc:
-            raise DaskError(f"--scheduler {scheduler!r}: cannot reach it ({exc})") from None
+            raise DaskError(f"scheduler {scheduler!r}: cannot reach it ({exc})") from None
     with _quiet_client():
         try:
             futures = _submit(client, scheduler, base, jobs, args)
@@ -291,7 +294,7 @@ def _submit(client, scheduler, base, jobs, args):
     try:
         return [client.submit(_chunk, base, part, *args, False, pure=False) for part in jobs]
     except (ClosedClientError, OSError) as exc:
-        raise DaskError(f"--scheduler {scheduler!r}: the scheduler is gone while the tasks "
+        raise DaskError(f"scheduler {scheduler!r}: the scheduler is gone while the tasks "
                         f"were sent ({type(exc).__name__}); restart it and its workers and "
                         "run again") from None
 
@@ -362,7 +365,7 @@ def _gather(client, futures, deadline, scheduler, bar):
             elif now - alone_since > WORKERS_GRACE:
                 raise DaskError(_gone(scheduler, seen, len(left), len(futures)))
             if now - start > deadline:
-                raise DaskError(f"--scheduler {scheduler!r}: {len(left)} of {len(futures)} "
+                raise DaskError(f"scheduler {scheduler!r}: {len(left)} of {len(futures)} "
                                 f"tasks not done within the deadline of {deadline:.0f} s; "
                                 "are the workers busy or stuck?")
         if left and not fetched.has_ready():
@@ -372,10 +375,10 @@ def _gather(client, futures, deadline, scheduler, bar):
 
 def _cancelled(client, scheduler, future, left, total):
     if client.status != "running":  # the connection closed: Dask cancels every task
-        return (f"--scheduler {scheduler!r}: the scheduler is gone (the connection closed, "
+        return (f"scheduler {scheduler!r}: the scheduler is gone (the connection closed, "
                 f"client {client.status}) with {left} of {total} tasks not done; restart "
                 "it and its workers and run again")
-    return (f"--scheduler {scheduler!r}: task {future.key} was {future.status} by Dask "
+    return (f"scheduler {scheduler!r}: task {future.key} was {future.status} by Dask "
             f"with {left} of {total} tasks not done; run again")
 
 
@@ -383,7 +386,7 @@ def _gone(scheduler, seen, left, total):
     """What happened when no worker is left: who was there, and what is not done."""
     who = (f"{', '.join(sorted(seen))} left (killed or stopped)" if seen
            else "none ever joined")
-    return (f"--scheduler {scheduler!r}: the Dask workers are gone: {who} and no worker "
+    return (f"scheduler {scheduler!r}: the Dask workers are gone: {who} and no worker "
             f"came in {WORKERS_GRACE} s; {left} of {total} tasks not done; restart the "
             "workers and run again")
 
@@ -397,17 +400,17 @@ def scheduler_address(text):
     1-65535) so that a malformed address fails at once, in one line."""
     allowed = "use 'local' or tcp://HOST:PORT, e.g. tcp://10.0.0.5:8786"
     if not isinstance(text, str):
-        raise ParameterError(f"--scheduler {text!r}: {allowed}")
+        raise ParameterError(f"scheduler {text!r}: {allowed}")
     if text == "local":
         return text
     m = re.fullmatch(r"tcp://(\[[^\]]*\]|[^:/\[\]]*):([0-9]{1,5})/?", text)
     if not m:
-        raise ParameterError(f"--scheduler {text!r}: {allowed}")
+        raise ParameterError(f"scheduler {text!r}: {allowed}")
     host, port = m.group(1), int(m.group(2))
     if not 1 <= port <= 65535:
-        raise ParameterError(f"--scheduler {text!r}: port {port} is not in 1-65535")
+        raise ParameterError(f"scheduler {text!r}: port {port} is not in 1-65535")
     if not _valid_host(host):
-        raise ParameterError(f"--scheduler {text!r}: {host!r} is not a host name or an IP "
+        raise ParameterError(f"scheduler {text!r}: {host!r} is not a host name or an IP "
                              "address")
     return text
 
@@ -433,7 +436,7 @@ def _valid_host(host):
 def write(ds, path):
     """A sweep's Dataset as netCDF (.nc), Parquet or CSV (one row per run, the attrs in
     the Parquet metadata), whole or not at all."""
-    ext = check_output(path, OUTPUTS)
+    ext = check_output(path, OUTPUTS, "path")
     with atomic_path(path) as tmp:
         if ext == ".nc":
             ds.to_netcdf(tmp)
@@ -453,10 +456,10 @@ def figure(ds, metric, axes, path, scenario=None):
     from .cli_common import _model_sets
     from .plots import display, engineering, finish, heatmap, plt
 
-    check_output(path, FIGURES, "--plot")
+    check_output(path, FIGURES, "path")
     cls = _model_sets()[ds.attrs["model"]]
     if metric not in ds.data_vars:
-        raise OutputFileError(f"--metric {metric!r}: not in the results; use one of "
+        raise OutputFileError(f"metric {metric!r}: not in the results; use one of "
                               f"{', '.join(ds.data_vars)}")
     values = ds[metric].values
     unit = ds[metric].attrs.get("units", "")

@@ -154,7 +154,8 @@ def default_axes(p, n=40):
     of stall) against the acting parameter (see acting), each spanning the set's own
     value."""
     if p.MODEL not in ("ehsa", "ema"):
-        raise ParameterError(f"validity: no default axes for model {p.MODEL!r}; give --x, --y")
+        raise ParameterError(f"validity: no default axes for model {p.MODEL!r}; give both "
+                             "axes, x and y")
     if getattr(p, "valve_law", "linear") == "orifice" and np.isfinite(stall(p)):
         x = axis(p, "load_share", *LOAD_SHARES, n, log=False)
     else:

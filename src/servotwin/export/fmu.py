@@ -43,15 +43,16 @@ def export_fmu(p, path, *, fmi=2, equivalent=False, dt=None, stop_time=0.05):
     Returns the path written. The file is written whole or not at all.
     """
     if not isinstance(p, (EHSA, EMA, MSD)):
-        raise ParameterError(f"export_fmu takes an EHSA, EMA or MSD parameter set, not "
+        raise ParameterError(f"p: export_fmu takes an EHSA, EMA or MSD parameter set, not "
                              f"{type(p).__name__}")
     if fmi not in (2, 3):
         raise ParameterError(f"fmi = {fmi!r} is not allowed; use 2 or 3")
     path = Path(path)
     if path.suffix != ".fmu":
-        raise OutputFileError(f"{path}: an FMU's file name ends in .fmu")
+        raise OutputFileError(f"path {str(path)!r}: an FMU's file name ends in .fmu")
     if not path.parent.is_dir():
-        raise OutputFileError(f"{path}: the folder {path.parent} does not exist")
+        raise OutputFileError(f"path {str(path)!r}: the folder {str(path.parent)!r} does not "
+                              "exist")
     model = equivalent_of(p).msd if equivalent and not isinstance(p, MSD) else p
     h = 0.0 if isinstance(model, MSD) else core_step(model, dt)
     identifier = re.sub(r"\W", "_", path.stem)

@@ -107,11 +107,11 @@ def export_monitor(source, out, *, dt=None):
     out = Path(out)
     clash = [name for name in FILES if (out / name).exists()]
     if clash:
-        raise OutputFileError(f"{out}: already holds {', '.join(clash)}; give a new folder")
+        raise OutputFileError(f"out {str(out)!r}: already holds {', '.join(clash)}; give a new folder")
     if out.exists() and not out.is_dir():
-        raise OutputFileError(f"{out}: not a folder")
+        raise OutputFileError(f"out {str(out)!r}: not a folder")
     if not out.parent.is_dir():
-        raise OutputFileError(f"{out}: the folder {out.parent} does not exist")
+        raise OutputFileError(f"out {str(out)!r}: the folder {str(out.parent)!r} does not exist")
     texts = _texts(mon)
     out.mkdir(exist_ok=True)
     for name, text in texts.items():
@@ -126,12 +126,12 @@ def export_monitor(source, out, *, dt=None):
 def _monitor(source, dt):
     if isinstance(source, Monitor):
         if dt is not None and dt != source.dt:
-            raise ParameterError(f"export_monitor: dt = {dt!r} s but the monitor is built "
-                                 f"for {source.dt!r} s; build it for the step you want")
+            raise ParameterError(f"dt = {dt!r} s is not allowed: the monitor is built for "
+                                 f"{source.dt!r} s; build it for the step you want")
         return source
     if isinstance(source, (str, os.PathLike)) or type(source).__name__ == "Calibration":
         return Monitor.from_calibration(source, dt)
-    raise ParameterError(f"export_monitor takes a Monitor, a Calibration or a calibration "
+    raise ParameterError(f"source: export_monitor takes a Monitor, a Calibration or a calibration "
                          f"file, not {type(source).__name__}")
 
 

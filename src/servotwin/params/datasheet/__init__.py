@@ -35,7 +35,7 @@ def build(cls, source):
     """(parameter set, {name: where its value came from}, the datasheet's name)."""
     module = BUILDERS.get(cls.MODEL)
     if module is None:
-        raise ParameterError(f"--datasheet: the {cls.MODEL} model is not built from "
+        raise ParameterError(f"datasheet: the {cls.MODEL} model is not built from "
                              f"datasheets; use one of {', '.join(BUILDERS)}")
     sheet = Sheet.load(source, module.SCHEMA)
     base = cls.default()
@@ -67,13 +67,13 @@ def to_toml(cls, source):
     built = f"built from {name}; above each value, the entries it came from."
     header = (built,
               "The position loop (GAP) is not on a datasheet: [loop] GAP or bandwidth sets it.",
-              "Read it back with --params.")
+              f"Read it back with {cls.__name__}.read(FILE), or --params FILE.")
     return p.to_toml(sources=sources, header=header)
 
 
 def example(model):
     """The path of the example datasheet of `model` shipped with servotwin."""
     if model not in EXAMPLES:
-        raise ParameterError(f"--datasheet: no example for model {model!r}; use one of "
+        raise ParameterError(f"model {model!r}: no example datasheet; use one of "
                              f"{', '.join(EXAMPLES)}")
     return resources.files("servotwin") / "data" / EXAMPLES[model]

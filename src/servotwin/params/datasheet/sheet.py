@@ -56,9 +56,9 @@ class Sheet:
             with open(source, "rb") as fh:
                 data = tomllib.load(fh)
         except FileNotFoundError:
-            raise InputFileError(f"--datasheet: file {name!r} does not exist") from None
+            raise InputFileError(f"datasheet: file {name!r} does not exist") from None
         except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
-            raise InputFileError(f"--datasheet: cannot read {name!r} as TOML: {exc}") from None
+            raise InputFileError(f"datasheet: cannot read {name!r} as TOML: {exc}") from None
         return cls(data, f"datasheet {name!r}", schema)
 
     def _check_layout(self):
