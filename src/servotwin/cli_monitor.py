@@ -234,9 +234,9 @@ def _stream(args):
             print(f"{ts:.10g},{r:.6g},{flags}", flush=True)
     for ts, r, flags in state.finish():
         print(f"{ts:.10g},{r:.6g},{flags}", flush=True)
-    first = "none" if state.mon is None or state.mon.first_alarm is None \
-        else state.mon.first_alarm
-    print(f"servotwin: monitor: first alarm at sample {first}", file=sys.stderr)
+    when = "no alarm" if state.first_alarm_t is None else \
+        f"first alarm at t = {state.first_alarm_t:.6g} s ({', '.join(state.mon.alarm)})"
+    print(f"servotwin: monitor: {when}", file=sys.stderr)
     if state.bad:
         # Every good row was monitored; the exit status still says the input had bad ones.
         raise InputFileError(f"{name}: {len(state.bad)} bad row(s) skipped and flagged "
@@ -309,6 +309,7 @@ class _StreamState:
     def __init__(self, args):
         self.args, self.mon, self.t_prev, self.dt = args, None, None, None
         self.pending, self.bad, self.skipped = [], [], 0
+        self.first_alarm_t = None  # [s] on the stream's own clock, as a record's t
         if args.calibration:
             from .calibrate import Calibration
 
@@ -345,6 +346,8 @@ class _StreamState:
                 continue
             ts, comc, xj, fr = sample
             r, flags = self.mon.update(comc, xj, fr)
+            if self.first_alarm_t is None and self.mon.first_alarm is not None:
+                self.first_alarm_t = ts
             out.append((ts, r, flags))
         self.pending = []
         return out
