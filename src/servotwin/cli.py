@@ -281,6 +281,11 @@ def main(argv=None):
     """The command line on `argv` (default sys.argv); returns the exit status. Called
     with an explicit argv (from another program), an interrupt is passed on to it once
     the outputs are cleaned up, as if main had not caught it."""
+    if argv is None:
+        # A command-line process writes figures and never shows them: Agg, which needs
+        # no display, unless the user's MPLBACKEND says otherwise. A program that calls
+        # main(argv) keeps its own backend.
+        os.environ.setdefault("MPLBACKEND", "Agg")
     stopped = None
     status = _main(argv)
     if isinstance(status, interrupt.Interrupted):

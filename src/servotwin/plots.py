@@ -1,10 +1,11 @@
 """Figures in the manner of the paper's: time histories in mm, mm/s, mA and MPa, each
 signal on an axis of its own scale, legends beside the data, titles that name the
-actuator and the scenario, tick labels in engineering notation in display units."""
+actuator and the scenario, tick labels in engineering notation in display units.
 
-import matplotlib
+The backend is the user's: a notebook's inline one, a desktop window, or Agg, which
+matplotlib falls back to with no display. The command line, which only writes files,
+runs on Agg unless MPLBACKEND names another (cli.main)."""
 
-matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.ticker import EngFormatter, FuncFormatter, NullFormatter
