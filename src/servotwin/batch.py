@@ -41,7 +41,10 @@ def simulate_batch(params, vary=None, command=None, load=None, t_end=DEFAULT_T_E
 
     params: a list of parameter sets of one model (EHSA, EMA or MSD), or one set with `vary`,
         a dict {name: array of values, one per run} (SI floats or text with units).
-    command, load: one signal (or spec) for every run, or a list with one per run.
+    command, load: one signal for every run, in any form st.simulate takes (a Signal,
+        a text such as "step:0.9mm", a (t, values) pair, a pandas Series indexed by
+        time, a function of an array of times); or a list of them, one per run. A list
+        is always one signal per run; a tuple is always one signal (a (t, values) pair).
     keep: "trajectory" (every `every`-th sample), "final" (the channels at t_end) or
         "metrics" (final, peak, t_peak, overshoot and, for a full model, max_diff and
         max_rel_diff against its equivalent mass-spring-damper).
@@ -99,7 +102,7 @@ def check_memory(params, runs, n, every, keep, command=None, load=None):
         return  # parameter_arrays says what is wrong with `params`
     channels = len(_channels(base))
     kept = n // every + 1 if keep == "trajectory" else 1
-    distinct = max(len(s) if isinstance(s, (list, tuple)) else 1 for s in (command, load))
+    distinct = max(len(s) if isinstance(s, list) else 1 for s in (command, load))
     need = memory.estimate(n, kept, channels, signals=distinct, runs=runs,
                            per_run=len(base.names()) + 2 * channels)
     memory.check(need, f"{runs} runs of {n} steps (keep={keep!r})",
@@ -255,17 +258,42 @@ def _decoder(base):
 
 # signals -----------------------------------------------------------------------------
 def _signals(given, role, runs):
-    if isinstance(given, (list, tuple)):
+    """The signals of `role` ("command" or "load"): one for every run, or (a list) one
+    per run, each named by its place in an error ("command[3]: ...")."""
+    if isinstance(given, list):
+        _refuse_pair_as_list(given, role)
         if len(given) != runs:
-            raise SignalError(f"{role}: {len(given)} signals given for {runs} runs; give one "
-                              "signal, or one per run")
-        parsed = [signals.parse(s, role) for s in given]
+            raise SignalError(f"{role}: a list of {len(given)} signals for {runs} runs; a "
+                              "list gives one signal per run: give one signal for all, or "
+                              f"a list of {runs}")
+        named = [(s, f"{role}[{r}]") for r, s in enumerate(given)]
+    elif isinstance(given, tuple) and len(given) != 2:
+        raise SignalError(f"{role}: a tuple of {len(given)} items is no signal; a tuple is "
+                          "one (t, values) pair: give a list for one signal per run")
     else:
-        parsed = [signals.parse(given if given is not None else signals.Zero(), role)]
+        named = [(given if given is not None else signals.Zero(), role)]
+    parsed = [signals.parse(s, role, name) for s, name in named]
     if role == "command":
-        for s in parsed:
-            signals.check_stroke(s)
+        for s, (_, name) in zip(parsed, named):
+            signals.check_stroke(s, name)
     return parsed
+
+
+def _refuse_pair_as_list(given, role):
+    """[t, values] as a list is one signal to st.simulate, but a list here is one signal
+    per run: refuse two arrays of numbers rather than read them as two commands."""
+    if len(given) == 2 and all(_numbers(x) for x in given):
+        raise SignalError(f"{role}: a list of two arrays is read as one {role} per run, and "
+                          f"an array is no {role}; give one (t, values) pair for every run "
+                          "as a tuple, or a list of (t, values) tuples, one per run")
+
+
+def _numbers(x):
+    """Whether `x` is a 1-D numpy array, list or tuple of numbers: values without their
+    times (a Series carries its times in its index: it is a signal)."""
+    if isinstance(x, np.ndarray):
+        return x.ndim == 1 and x.size > 0 and x.dtype.kind in "biuf"
+    return isinstance(x, (list, tuple)) and len(x) > 0 and all(map(numbers.is_number, x))
 
 
 def _sampled(cmds, loads, t):
