@@ -189,7 +189,7 @@ def _run(base, vary, command, load, t_end, dt, keep, chunk, scheduler, progress,
     check_runs(runs, len(vary), f"{runs} runs")
     for name, values in vary.items():  # every run's values, before the first chunk runs
         _si_array(type(base), name, values)
-    size = chunk or chunk_size(base, t_end, dt, bool(extra))
+    size = chunk_size(base, t_end, dt, bool(extra)) if chunk is None else chunk
     if not isinstance(size, int) or size < 1:
         raise ParameterError(f"chunk {size!r}: use a whole number >= 1")
     bounds = [(lo, min(runs, lo + size)) for lo in range(0, runs, size)]
