@@ -19,7 +19,8 @@ ROOT = Path(__file__).resolve().parent.parent
 # What each executed page must show: the numbers its code computes, not its source.
 EXECUTED = {
     "index.html": ["final XJ", "limits met"],
-    "tutorials/notebook/index.html": ["trim under 4 kN: XJ = -0.0800 mm", "data:image/png"],
+    "tutorials/notebook/index.html": ["trim under 4 kN: XJ = -0.0800 mm", "data:image/png",
+                                      "a list of two arrays is read as one command per run"],
     "tutorials/datasheet-to-validity/index.html": ["axes: ", "max_rel_diff &lt; 5%",
                                                    "data:image/png"],
     "tutorials/loop-design/index.html": ["phase margin", "data:image/png"],
