@@ -96,6 +96,8 @@ CASES = [
      ["validity", "ehsa", "--x", "foo:1:2"], "--x 'foo' is not allowed"),
     ("validity-axis-n", lambda: validity.parse_axis(EHSA, "TSV:1:2:x"), "axis 'TSV:1:2:x': N",
      ["validity", "ehsa", "--y", "TSV:1:2:x"], "--y 'TSV:1:2:x': N"),
+    ("validity-n", lambda: validity.validity_map(EHSA, n=1), "n = 1 is not allowed",
+     ["validity", "ehsa", "--n", "1"], "--n 1 is not allowed"),
     ("compare-command", lambda: st.compare(EHSA, "stp:1"), "command: cannot read 'stp:1'",
      ["compare", "ehsa", "--command", "stp:1"], "--command: cannot read 'stp:1'"),
     ("simulate-load", lambda: st.simulate(EHSA, None, "step:1mm"), "load: 'step:1mm' is in m",

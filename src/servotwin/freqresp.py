@@ -437,8 +437,9 @@ def curve_margins(c):
 
 def analyse(p, amplitudes=None, w=None, measured_w=None, dt=None):
     """Bode curves of `p`: its mass-spring-damper, its linearisation and, for a full
-    model, stepped-sine measurements at each command amplitude [m] (default:
-    default_amplitudes)."""
+    model, stepped-sine measurements at each command amplitude (default:
+    default_amplitudes): numbers [m] or text with a unit, all read before the first
+    measurement; an error names `amplitudes`."""
     lo, hi = default_band(p)
     full = not isinstance(p, MSD)
     if full and amplitudes is not None:  # every amplitude read before any measurement

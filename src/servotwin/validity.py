@@ -39,7 +39,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import signals
+from . import numbers, signals
 from .compare import Comparison
 from .equivalence import equivalent
 from .errors import ParameterError
@@ -341,6 +341,7 @@ def validity_map(p, x=None, y=None, t_end=None, n=40):
     if type(p) not in FULL_MODELS:
         raise ParameterError(f"validity: {p.MODEL!r} is not a full model; use one of "
                              f"{', '.join(c.MODEL for c in FULL_MODELS)}")
+    numbers.whole("n", n, 2)  # before any default axis is made of it
     if x is None or y is None:
         given = {a.name for a in (x, y) if a is not None}
         spare = [a for a in default_axes(p, n) if a.name not in given]
