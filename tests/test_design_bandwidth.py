@@ -137,6 +137,7 @@ def test_a_phase_margin_the_design_lacks_names_the_nearest_bandwidth():
     p = aileron("nullgain")
     d = design.design(p, bandwidth=2 * math.pi * 12, phase_margin=89.0)
     assert any("phase margin 89" in text for text in d.unreachable)
+    assert not any("--" in text for text in d.unreachable)  # Python's words, no flags
     b = d.nearest["bandwidth"]
     assert b < 2 * math.pi * 12
     q = p.replace(**d.nearest["gains"])
@@ -150,6 +151,8 @@ def test_cli_bandwidth_with_overshoot_on_the_aileron(capsys, tmp_path):
                  "--overshoot", "2%", "--phase-margin", "45"]) == 0
     out = capsys.readouterr().out
     assert "cannot reach: overshoot 0.02" in out and "phase" in out and "gain" in out
+    if "cannot reach: phase margin" in out:  # the command line's way back is its flags
+        assert "the nearest with the phase margin: --set GAP=" in out
     assert main(["design", "ehsa", "--params", str(path), "--bandwidth", "5Hz",
                  "--json"]) == 0
     out = json.loads(capsys.readouterr().out)

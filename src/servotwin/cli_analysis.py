@@ -176,6 +176,9 @@ def cmd_design(args):
           f"pass back with: {' '.join('--set ' + s for s in d.to_dict()['set'])}")
     for text in d.unreachable:
         print(f"cannot reach: {text}")
+    if "gains" in d.nearest:
+        print("the nearest with the phase margin: "
+              + " ".join(f"--set {k}={v!r}" for k, v in d.nearest["gains"].items()))
     for note in d.notes:
         print(f"note: {note}")
 

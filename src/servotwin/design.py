@@ -364,8 +364,8 @@ def _nearest_margin(p, bandwidth, overshoot, fit, phase_margin):
     g = bandwidth_gains(p, b, overshoot, fit)[0]
     return {"bandwidth": b, "gains": g,
             "text": f"the nearest with it is a bandwidth of {b:.4g} rad/s "
-                    f"({b / (2 * math.pi):.4g} Hz): "
-                    + " ".join(f"--set {k}={v!r}" for k, v in g.items())}
+                    f"({b / (2 * math.pi):.4g} Hz), with gains (SI) "
+                    + ", ".join(f"{k} = {v!r}" for k, v in g.items())}
 
 
 def _amount(step):
