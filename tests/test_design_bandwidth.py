@@ -144,6 +144,16 @@ def test_a_phase_margin_the_design_lacks_names_the_nearest_bandwidth():
     assert freqresp.loop_margins(q)["phase_margin_deg"] == pytest.approx(89.0, abs=0.05)
 
 
+def test_cli_names_the_nearest_design_with_the_margin_by_its_flags(capsys, tmp_path):
+    path = tmp_path / "nullgain.toml"
+    path.write_text(aileron("nullgain").to_toml())
+    assert main(["design", "ehsa", "--params", str(path), "--bandwidth", "12Hz",
+                 "--phase-margin", "89"]) == 0
+    out = capsys.readouterr().out
+    assert "cannot reach: phase margin 89 deg" in out
+    assert "the nearest with the phase margin: --set GAP=" in out
+
+
 def test_cli_bandwidth_with_overshoot_on_the_aileron(capsys, tmp_path):
     path = tmp_path / "aileron.toml"
     path.write_text(aileron().to_toml())
@@ -151,8 +161,6 @@ def test_cli_bandwidth_with_overshoot_on_the_aileron(capsys, tmp_path):
                  "--overshoot", "2%", "--phase-margin", "45"]) == 0
     out = capsys.readouterr().out
     assert "cannot reach: overshoot 0.02" in out and "phase" in out and "gain" in out
-    if "cannot reach: phase margin" in out:  # the command line's way back is its flags
-        assert "the nearest with the phase margin: --set GAP=" in out
     assert main(["design", "ehsa", "--params", str(path), "--bandwidth", "5Hz",
                  "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
