@@ -189,9 +189,9 @@ def test_flag_wording_maps_only_a_leading_argument_the_command_has(message, want
 
 
 def test_a_call_maps_its_own_argument_to_the_flag_that_feeds_it():
-    with pytest.raises(st.ParameterError, match=r"^--tolerance AJ='x:y': distribution"):
-        with flags(spec="--tolerance"):
-            sweep.tolerance("AJ", "x:y", EHSA)
+    with pytest.raises(st.ParameterError, match=r"^--tolerance AJ='x:y': distribution"), \
+            flags(spec="--tolerance"):
+        sweep.tolerance("AJ", "x:y", EHSA)
     # the same library error outside the call keeps the argument's name
     with pytest.raises(st.ParameterError, match=r"^spec AJ='x:y'"):
         sweep.tolerance("AJ", "x:y", EHSA)
