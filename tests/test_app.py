@@ -463,7 +463,8 @@ def test_a_bad_datasheet_is_named_as_the_command_line_names_it(capsys, tmp_path)
     with pytest.raises(ParameterError) as err:
         ex.upload_datasheet("sheet.toml", path.read_bytes())
     cli = _cli_error(capsys, ["params", "ehsa", "--datasheet", str(path)])
-    assert str(err.value) == cli.replace(repr(str(path)), repr("sheet.toml"))
+    # the same words; the command line names its flag where the page names the datasheet
+    assert "--" + str(err.value) == cli.replace(repr(str(path)), repr("sheet.toml"))
 
 
 def test_idle_parameters_are_named_with_the_reason():
