@@ -90,7 +90,7 @@ def test_unstable_dt_is_refused_with_the_bound(capsys):
         st.simulate(P, "step:0.9 mm", dt=2e-4)
     assert main(["simulate", "ema", "--dt", "2e-4"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "dt = 0.0002 s" in err[0] and "use dt <=" in err[0]
+    assert len(err) == 1 and "--dt 0.0002 s" in err[0] and "use dt <=" in err[0]
 
 
 def test_bad_switch_in_a_parameter_file(tmp_path, capsys):
