@@ -171,6 +171,12 @@ def test_batch_and_signal_errors_name_the_argument():
         assert message.startswith(head) and "--" not in message, message
 
 
+def test_a_switch_swept_on_the_command_line_is_pointed_to_set(capsys):
+    cli = _cli_error(capsys, ["sweep", "ehsa", "--tolerance", "friction=2%"])
+    assert cli.startswith("--tolerance friction='2%': friction is a switch")
+    assert cli.endswith("--set friction=...")
+
+
 @pytest.mark.parametrize("message, want", [
     ("command: cannot read", "--command: cannot read"),
     ("command rate: not finite", "--command rate: not finite"),

@@ -128,7 +128,7 @@ def _runs(args, base):
         raise ParameterError("--vary and --tolerance: give a sweep or a Monte Carlo, not both")
     if args.tolerance:
         with cli.flags(spec="--tolerance"):
-            tolerances = [sweep.tolerance(*_pair(item, "--tolerance"), base)
+            tolerances = [sweep.tolerance(*_pair(item, "--tolerance", cls), base)
                           for item in args.tolerance]
         vary = sweep.monte_carlo(base, tolerances, args.samples, args.seed)
         attrs = {"seed": args.seed, "samples": args.samples,
@@ -139,7 +139,7 @@ def _runs(args, base):
                              "(a Monte Carlo)")
     axes = {}
     for item in args.vary:
-        name, spec = _pair(item, "--vary")
+        name, spec = _pair(item, "--vary", cls)
         if name in axes:
             raise ParameterError(f"--vary {name}: given twice; give each axis once")
         with cli.flags(spec="--vary"):
@@ -170,9 +170,17 @@ def _seed(text):
     return value
 
 
-def _pair(item, option):
+def _pair(item, option, cls):
+    """(NAME, SPEC) of a --vary or --tolerance; a switch is refused with the flag that
+    sets it (the library's error says to set it on the parameter set)."""
     name, sep, spec = item.partition("=")
     if not sep or not name.strip() or not spec.strip():
         raise ParameterError(f"{option} {item!r}: expected NAME=SPEC")
-    return name.strip(), spec.strip()
+    name, spec = name.strip(), spec.strip()
+    choices = cls.spec(name).choices
+    if choices is not None:
+        raise ParameterError(f"{option} {name}={spec!r}: {name} is a switch "
+                             f"({', '.join(map(str, choices))}) and has no range or "
+                             f"tolerance; give it one value with --set {name}=...")
+    return name, spec
 
