@@ -1,6 +1,8 @@
 """What the command line's commands share: the parser that raises instead of exiting,
 the parameter set from MODEL, --params and --set, argparse types for times and counts,
-and a progress bar. The commands (cli.py, cli_*.py) import it; it imports none of them."""
+a progress bar, and the wording of the library's errors with flags for arguments
+(flag_wording; main() applies it to every error). The commands (cli.py, cli_*.py)
+import it; it imports none of them."""
 
 import argparse
 import contextlib
