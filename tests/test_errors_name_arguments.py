@@ -12,11 +12,15 @@ import pytest
 
 import servotwin as st
 from servotwin import design, files, freqresp, sweep, validity
-from servotwin.cli import main
 from servotwin.cli_common import flag_wording, flags
 from servotwin.export import export_fmu, export_monitor
 from servotwin.monitor import Monitor
 from servotwin.params import datasheet
+
+try:
+    from servotwin.cli.main import main  # the command line as a package (cli/main.py)
+except ImportError:
+    from servotwin.cli import main
 
 EHSA = st.EHSA.default()
 
