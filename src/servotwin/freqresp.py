@@ -34,7 +34,7 @@ import numpy as np
 from scipy.interpolate import PchipInterpolator
 from scipy.optimize import brentq
 
-from . import linear, numbers, signals
+from . import linear, signals
 from .equivalence import equivalent, rate_limit
 from .errors import ParameterError, ResultError, SignalError
 from .params import MSD
@@ -443,7 +443,7 @@ def analyse(p, amplitudes=None, w=None, measured_w=None, dt=None):
     lo, hi = default_band(p)
     full = not isinstance(p, MSD)
     if full and amplitudes is not None:  # every amplitude read before any measurement
-        one = isinstance(amplitudes, str) or numbers.is_number(amplitudes)
+        one = np.isscalar(amplitudes)  # "1mm" or 1e-3: one amplitude, not its letters
         amplitudes = [amplitude(a) for a in ([amplitudes] if one else amplitudes)]
     if w is None:
         w = np.geomspace(lo, hi, POINTS)

@@ -39,7 +39,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import numbers, signals
+from . import signals
 from .compare import Comparison
 from .equivalence import equivalent
 from .errors import ParameterError
@@ -341,7 +341,8 @@ def validity_map(p, x=None, y=None, t_end=None, n=40):
     if type(p) not in FULL_MODELS:
         raise ParameterError(f"validity: {p.MODEL!r} is not a full model; use one of "
                              f"{', '.join(c.MODEL for c in FULL_MODELS)}")
-    numbers.whole("n", n, 2)  # before any default axis is made of it
+    if not (isinstance(n, int) and n >= 2):  # before any default axis is made of it
+        raise ParameterError(f"n = {n!r} is not allowed; use a whole number >= 2")
     if x is None or y is None:
         given = {a.name for a in (x, y) if a is not None}
         spare = [a for a in default_axes(p, n) if a.name not in given]
