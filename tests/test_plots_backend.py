@@ -64,3 +64,21 @@ def test_the_command_line_writes_a_figure_without_a_display(tmp_path, display):
                           check=False)
     assert done.returncode == 0, done.stderr
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_only_a_command_line_process_chooses_agg(monkeypatch, capsys):
+    try:
+        from servotwin.cli.main import main  # the command line as a package (cli/main.py)
+    except ImportError:
+        from servotwin.cli import main
+
+    monkeypatch.delenv("MPLBACKEND", raising=False)
+    assert main(["equivalent", "msd"]) == 0  # called by a program: its backend is its own
+    assert "MPLBACKEND" not in os.environ
+    monkeypatch.setattr("sys.argv", ["servotwin", "equivalent", "msd"])
+    assert main() == 0  # the servotwin command itself
+    assert os.environ["MPLBACKEND"] == "Agg"
+    monkeypatch.setenv("MPLBACKEND", "svg")  # the user's choice stands
+    assert main() == 0
+    assert os.environ["MPLBACKEND"] == "svg"
+    capsys.readouterr()
