@@ -122,7 +122,8 @@ def test_a_command_that_is_not_one_gets_a_short_message_without_the_data(bad, wo
         st.simulate_batch(st.MSD(), vary={"Krel": KRELS}, command=bad, t_end=T_END)
     message = str(info.value)
     assert message.startswith("command") and "--" not in message
-    assert len(message) < 450 and "\n" not in message and "0.001," not in message
+    assert len(message) < 450 and "\n" not in message
+    assert "0.001" not in message and "array(" not in message  # no data printed
     for word in words:
         assert word in message
 
