@@ -137,10 +137,21 @@ def test_a_phase_margin_the_design_lacks_names_the_nearest_bandwidth():
     p = aileron("nullgain")
     d = design.design(p, bandwidth=2 * math.pi * 12, phase_margin=89.0)
     assert any("phase margin 89" in text for text in d.unreachable)
+    assert not any("--" in text for text in d.unreachable)  # Python's words, no flags
     b = d.nearest["bandwidth"]
     assert b < 2 * math.pi * 12
     q = p.replace(**d.nearest["gains"])
     assert freqresp.loop_margins(q)["phase_margin_deg"] == pytest.approx(89.0, abs=0.05)
+
+
+def test_cli_names_the_nearest_design_with_the_margin_by_its_flags(capsys, tmp_path):
+    path = tmp_path / "nullgain.toml"
+    path.write_text(aileron("nullgain").to_toml())
+    assert main(["design", "ehsa", "--params", str(path), "--bandwidth", "12Hz",
+                 "--phase-margin", "89"]) == 0
+    out = capsys.readouterr().out
+    assert "cannot reach: phase margin 89 deg" in out
+    assert "the nearest with the phase margin: --set GAP=" in out
 
 
 def test_cli_bandwidth_with_overshoot_on_the_aileron(capsys, tmp_path):

@@ -62,6 +62,13 @@ def test_bad_tolerances_are_refused(spec, words):
         sweep.tolerance("XSM", spec, EHSA.default())
 
 
+@pytest.mark.parametrize("spec", ["0", "-0", "-0%", "0 mm:normal"])
+def test_a_zero_width_of_either_sign_draws_the_nominal_value(spec):
+    base = st.EHSA.default()
+    draws = sweep.monte_carlo(base, [sweep.tolerance("XJM", spec, base)], 5, seed=1)
+    assert np.all(draws["XJM"] == base.XJM)
+
+
 def test_chunks_do_not_change_the_runs():
     p = EHSA.default()
     vary = sweep.grid({"GAP": np.linspace(5, 40, 4), "TSV": np.geomspace(3e-5, 3e-4, 5)})

@@ -438,10 +438,14 @@ def curve_margins(c):
 
 def analyse(p, amplitudes=None, w=None, measured_w=None, dt=None):
     """Bode curves of `p`: its mass-spring-damper, its linearisation and, for a full
-    model, stepped-sine measurements at each command amplitude [m] (default:
-    default_amplitudes)."""
+    model, stepped-sine measurements at each command amplitude (default:
+    default_amplitudes): numbers [m] or text with a unit, all read before the first
+    measurement; an error names `amplitudes`."""
     lo, hi = default_band(p)
     full = not isinstance(p, MSD)
+    if full and amplitudes is not None:  # every amplitude read before any measurement
+        one = np.isscalar(amplitudes)  # "1mm" or 1e-3: one amplitude, not its letters
+        amplitudes = [amplitude(a) for a in ([amplitudes] if one else amplitudes)]
     if w is None:
         w = np.geomspace(lo, hi, POINTS)
         w = refined(w, p) if full else w
@@ -450,16 +454,16 @@ def analyse(p, amplitudes=None, w=None, measured_w=None, dt=None):
         amplitudes = default_amplitudes(p, curves[1]) if amplitudes is None else amplitudes
         if measured_w is None:
             measured_w = refined(np.geomspace(lo, hi, MEASURED_POINTS), p, RES_MEASURED)
-        curves += [measure(p, amplitude(a), measured_w, dt, guide=curves[1])
+        curves += [measure(p, a, measured_w, dt, guide=curves[1])
                    for a in amplitudes]
     return FrequencyResponse(p, curves)
 
 
 def amplitude(text):
     """A sine amplitude [m] (units allowed), which must be positive."""
-    value, _ = signals.amount(text, ("m",), "--amplitudes")
+    value, _ = signals.amount(text, ("m",), "amplitudes")
     if value <= 0:
-        raise SignalError(f"--amplitudes: {text!r} is not allowed; use a positive amplitude")
+        raise SignalError(f"amplitudes: {text!r} is not allowed; use a positive amplitude")
     return value
 
 

@@ -154,7 +154,8 @@ def default_axes(p, n=40):
     of stall) against the acting parameter (see acting), each spanning the set's own
     value."""
     if p.MODEL not in ("ehsa", "ema"):
-        raise ParameterError(f"validity: no default axes for model {p.MODEL!r}; give --x, --y")
+        raise ParameterError(f"validity: no default axes for model {p.MODEL!r}; give both "
+                             "axes, x and y")
     if getattr(p, "valve_law", "linear") == "orifice" and np.isfinite(stall(p)):
         x = axis(p, "load_share", *LOAD_SHARES, n, log=False)
     else:
@@ -340,6 +341,8 @@ def validity_map(p, x=None, y=None, t_end=None, n=40):
     if type(p) not in FULL_MODELS:
         raise ParameterError(f"validity: {p.MODEL!r} is not a full model; use one of "
                              f"{', '.join(c.MODEL for c in FULL_MODELS)}")
+    if not (isinstance(n, int) and n >= 2):  # before any default axis is made of it
+        raise ParameterError(f"n = {n!r} is not allowed; use a whole number >= 2")
     if x is None or y is None:
         given = {a.name for a in (x, y) if a is not None}
         spare = [a for a in default_axes(p, n) if a.name not in given]

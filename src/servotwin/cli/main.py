@@ -108,7 +108,7 @@ def parser(command=None):
 
 def _check_outputs(args):
     if args.out is not None:
-        check_output(args.out)
+        check_output(args.out, what="--out")
     if args.plot is not None:
         check_output(args.plot, PLOT_FORMATS, "--plot")
 
@@ -281,6 +281,11 @@ def main(argv=None):
     """The command line on `argv` (default sys.argv); returns the exit status. Called
     with an explicit argv (from another program), an interrupt is passed on to it once
     the outputs are cleaned up, as if main had not caught it."""
+    if argv is None:
+        # A command-line process writes figures and never shows them: Agg, which needs
+        # no display, unless the user's MPLBACKEND says otherwise. A program that calls
+        # main(argv) keeps its own backend.
+        os.environ.setdefault("MPLBACKEND", "Agg")
     stopped = None
     status = _main(argv)
     if isinstance(status, interrupt.Interrupted):
@@ -303,7 +308,7 @@ def _main(argv):
             sys.stdout.flush()  # a closed pipe shows here, inside the handler below
         except ServotwinError as exc:
             text = _with_slips(args, str(exc)) if isinstance(exc, slips.CARRIERS) else str(exc)
-            text = flag_wording(text)
+            text = flag_wording(text, getattr(args, "flag_of", {}))
             print(f"servotwin: error: {text}", file=sys.stderr)
             return EXIT_BAD_INPUT
         except (OverflowError, ZeroDivisionError, FloatingPointError) as exc:

@@ -73,7 +73,7 @@ def add_parsers(subparsers):
 
 def cmd_sweep(args):
     if args.out:
-        check_output(args.out, sweep.OUTPUTS)
+        check_output(args.out, sweep.OUTPUTS, "--out")
     if args.plot:
         check_output(args.plot, sweep.FIGURES, "--plot")
     base = cli.load_params(args)
@@ -127,8 +127,9 @@ def _runs(args, base):
     if args.vary and args.tolerance:
         raise ParameterError("--vary and --tolerance: give a sweep or a Monte Carlo, not both")
     if args.tolerance:
-        tolerances = [sweep.tolerance(*_pair(item, "--tolerance"), base)
-                      for item in args.tolerance]
+        with cli.flags(spec="--tolerance"):
+            tolerances = [sweep.tolerance(*_pair(item, "--tolerance", cls), base)
+                          for item in args.tolerance]
         vary = sweep.monte_carlo(base, tolerances, args.samples, args.seed)
         attrs = {"seed": args.seed, "samples": args.samples,
                  "tolerances": "; ".join(args.tolerance)}
@@ -138,10 +139,11 @@ def _runs(args, base):
                              "(a Monte Carlo)")
     axes = {}
     for item in args.vary:
-        name, spec = _pair(item, "--vary")
+        name, spec = _pair(item, "--vary", cls)
         if name in axes:
             raise ParameterError(f"--vary {name}: given twice; give each axis once")
-        axes[name] = sweep.axis(name, spec, cls)
+        with cli.flags(spec="--vary"):
+            axes[name] = sweep.axis(name, spec, cls)
     if args.plot and len(axes) > 2:
         raise ParameterError(f"--plot: a figure shows one or two --vary axes, not {len(axes)}")
     return axes, sweep.grid(axes), {"vary": "; ".join(args.vary)}
@@ -168,9 +170,17 @@ def _seed(text):
     return value
 
 
-def _pair(item, option):
+def _pair(item, option, cls):
+    """(NAME, SPEC) of a --vary or --tolerance; a switch is refused with the flag that
+    sets it (the library's error says to set it on the parameter set)."""
     name, sep, spec = item.partition("=")
     if not sep or not name.strip() or not spec.strip():
         raise ParameterError(f"{option} {item!r}: expected NAME=SPEC")
-    return name.strip(), spec.strip()
+    name, spec = name.strip(), spec.strip()
+    choices = cls.spec(name).choices
+    if choices is not None:
+        raise ParameterError(f"{option} {name}={spec!r}: {name} is a switch "
+                             f"({', '.join(map(str, choices))}) and has no range or "
+                             f"tolerance; give it one value with --set {name}=...")
+    return name, spec
 
