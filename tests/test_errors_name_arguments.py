@@ -11,7 +11,9 @@ import numpy as np
 import pytest
 
 import servotwin as st
-from servotwin import design, files, freqresp, sweep, validity
+from servotwin import sweep
+from servotwin.analysis import design, freqresp, validity
+from servotwin.base import files
 from servotwin.cli.common import flag_wording, flags
 from servotwin.cli.main import main
 from servotwin.export import export_fmu, export_monitor
@@ -209,3 +211,9 @@ def test_a_monte_carlo_with_the_wrong_types_names_samples_and_seed():
     assert _python_error(lambda: sweep.monte_carlo(EHSA, tol, 5, -1)).startswith("seed -1")
     assert _python_error(lambda: sweep.run(st.MSD(), {"M": np.array([1.0, 2.0])}, chunk=0)) \
         .startswith("chunk 0")
+
+
+def test_the_papers_run_names_its_format_argument(tmp_path):
+    from servotwin.analysis import paper
+
+    assert _python_error(lambda: paper.run(tmp_path / "p", "bmp")).startswith("fmt 'bmp'")

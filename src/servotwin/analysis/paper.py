@@ -48,7 +48,7 @@ def cases():
 def run(out, fmt="png", models=tuple(MODELS), progress=None):
     """Run every case on every model, write the files into `out`; return the rows."""
     if fmt not in FIGURE_FORMATS:
-        raise OutputFileError(f"--format {fmt!r} is not allowed; use one of "
+        raise OutputFileError(f"fmt {fmt!r} is not allowed; use one of "
                               f"{', '.join(FIGURE_FORMATS)}")
     jobs = [(model, case) for model in models for case in cases()]
     rows = []

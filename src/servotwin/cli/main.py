@@ -22,6 +22,7 @@ from .common import (
     _Parser,
     _seconds,
     flag_wording,
+    flags,
     load_params,
     progress,
 )
@@ -213,7 +214,8 @@ def cmd_params(args):
 def cmd_paper(args):
     from ..analysis import paper
 
-    rows = paper.run(args.out, args.format, progress=progress("paper cases", "run"))
+    with flags(fmt="--format"):
+        rows = paper.run(args.out, args.format, progress=progress("paper cases", "run"))
     print(paper.table(rows), end="")
     print(f"wrote {len(rows)} figures and CSVs, summary.md and summary.json to {args.out}")
 
