@@ -485,8 +485,10 @@ def main():
 
     import servotwin.cli.main
 
-    for name in ("batch", "sweep", "compare", "design", "freqresp", "validity", "identify",
-                 "monitor", "evaluate", "faults", "paper", "plots", "records", "linear"):
+    for name in ("simulation.batch", "analysis.sweep", "analysis.compare", "analysis.design",
+                 "analysis.freqresp", "analysis.validity", "monitoring.identify",
+                 "monitoring.monitor", "monitoring.evaluate", "monitoring.faults",
+                 "analysis.paper", "base.plots", "base.records", "analysis.linear"):
         importlib.import_module(f"servotwin.{name}")
     from servotwin.base.units import registry
 
