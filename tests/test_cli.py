@@ -6,7 +6,7 @@ import pandas as pd
 import pytest
 
 from servotwin import EHSA
-from servotwin.cli.main import main
+from servotwin.cli.main import UNBOUNDED, main
 
 
 def _json(capsys, argv):
@@ -129,3 +129,23 @@ def test_top_level_names_load_on_first_use():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True)
     assert out.stdout.strip() == "True"
+
+
+@pytest.mark.parametrize("changes, name", [
+    (["AJ=2.21e-70", "XSM=1.79e+256"], "rate_limit"),  # GQ·XSM/AJ overflows
+    (["GAP=0"], "Kass_over_Krel"),  # no position feedback: Krel = 0
+    (["GAP=0"], "linear_step"),  # and no step that saturates anything
+])
+def test_an_unbounded_check_is_said_in_words_not_as_inf(capsys, changes, name):
+    argv = ["equivalent", "ehsa"] + [a for c in changes for a in ("--set", c)]
+    assert main(argv) == 0
+    line = next(x for x in capsys.readouterr().out.splitlines()
+                if x.startswith(f"check: {name} = "))
+    assert line == f"check: {name} = {UNBOUNDED[name]}"
+
+
+def test_no_position_feedback_is_said_and_no_nan_share_is_printed(capsys):
+    assert main(["equivalent", "ehsa", "--set", "GAP=0"]) == 0
+    out = capsys.readouterr().out
+    assert "no position feedback" in out
+    assert "nan" not in out.lower()

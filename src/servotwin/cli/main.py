@@ -188,12 +188,21 @@ def cmd_compare(args):
         print(f"note: {_with_slips(args, note)}")
 
 
+# What an infinite check means, in words (the JSON writes it as null).
+UNBOUNDED = {"rate_limit": "none (no finite rate: the valve or drive limits nothing)",
+             "Kass_over_Krel": "unbounded (Krel = 0)",
+             "linear_step": "unbounded (no command step reaches a limit)"}
+
+
 def _print_checks(checks):
-    """The equivalence's validity checks, one per line (see equivalence.py)."""
+    """The equivalence's validity checks, one per line (see equivalence.derive)."""
     from ..equivalence.derive import CHECK_UNITS
 
     for name, value in checks.items():
         unit = CHECK_UNITS.get(name, "")
+        if not math.isfinite(value):
+            print(f"check: {name} = {UNBOUNDED.get(name, 'beyond the float range')}")
+            continue
         print(f"check: {name} = {value:.4g}{' ' + unit if unit else ''}")
 
 

@@ -198,7 +198,10 @@ def _with_checks(msd, p, lag, lag_name):
         notes.append(f"{lag_name} = {lag:.3g} s is not small against 1/crossover = "
                      f"{1 / wc:.3g} s: the equivalent, which has no lag, may miss a step "
                      "response by more than 1 %")
-    if ratio > STIFFNESS_LIMIT:
+    if math.isinf(ratio):
+        notes.append("Krel = 0: no position feedback, so the surface does not follow the "
+                     "command (paper §1 asks Kass << Krel)")
+    elif ratio > STIFFNESS_LIMIT:
         notes.append(f"Kass/Krel = {ratio:.3g}: the servo leaves a residual error of "
                      f"{ratio / (1 + ratio):.1%} of the command (paper §1 asks Kass << Krel)")
     if getattr(p, "compressible", False):
