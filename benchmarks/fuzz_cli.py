@@ -342,7 +342,7 @@ def _child(argv, folder, stdin):
     sys.stdin = open(0, closefd=False)  # noqa: SIM115 - the child lives until os._exit
     code = 1
     try:
-        from servotwin.cli.main import main
+        from servotwin.cli.commands import main
 
         code = main(argv)
     except SystemExit as exc:  # argparse --help/--version
@@ -483,7 +483,7 @@ def main():
     import pandas  # noqa: F401 - imported before any thread forks: no import lock held
     import xarray  # noqa: F401
 
-    import servotwin.cli.main
+    import servotwin.cli.commands
 
     for name in ("simulation.batch", "analysis.sweep", "analysis.compare", "analysis.design",
                  "analysis.freqresp", "analysis.validity", "monitoring.identify",
@@ -493,7 +493,7 @@ def main():
     from servotwin.base.units import registry
 
     registry()
-    servotwin.cli.main.parser()
+    servotwin.cli.commands.parser()
     rng = random.Random(args.seed)
     cases = [case(rng) for _ in range(args.cases)]
     results = []

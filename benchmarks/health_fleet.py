@@ -24,7 +24,7 @@ import numpy as np
 from monitor_real import params_text
 
 from servotwin import EHSA, faults
-from servotwin.cli.main import main as cli
+from servotwin.cli.commands import main as cli
 from servotwin.monitoring import evaluate
 
 FLIGHTS = 60

@@ -23,7 +23,7 @@ import tempfile
 import time
 
 from servotwin import EHSA, EMA
-from servotwin.cli.main import main as cli
+from servotwin.cli.commands import main as cli
 from servotwin.monitoring.evaluate import CALIBRATION_SEED, PAPER, evaluate, nominal_runs
 
 HERE = os.path.dirname(os.path.abspath(__file__))

@@ -203,7 +203,7 @@ def test_a_compressible_ehsa_starts_at_a_given_pressure():
 
 
 def test_the_command_line_takes_x0_and_names_its_flags(capsys, tmp_path):
-    from servotwin.cli.main import main
+    from servotwin.cli.commands import main
 
     out = tmp_path / "run.csv"
     assert main(["simulate", "ehsa", "--load", "step:8kN", "--x0", "trim", "--t-end", "0.01",

@@ -17,7 +17,7 @@ from servotwin import EHSA, EMA, MSD, compare, equivalent, metrics_of, simulate
 from servotwin.analysis.freqresp import HALF_POWER_DB
 from servotwin.app import checks, fields, scenario, traces
 from servotwin.app.explorer import Explorer, bandwidth, read_datasheet, read_params
-from servotwin.cli.main import main
+from servotwin.cli.commands import main
 from servotwin.equivalence.derive import linear_step
 from servotwin.errors import InputFileError, ParameterError
 

@@ -16,7 +16,7 @@ import pytest
 from servotwin import EHSA
 from servotwin.app import browser as browser_tools
 from servotwin.app.fields import text_of
-from servotwin.cli.main import main
+from servotwin.cli.commands import main
 
 pytestmark = pytest.mark.browser
 

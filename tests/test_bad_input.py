@@ -22,7 +22,7 @@ from servotwin import (
     StepSizeWarning,
     UnitError,
 )
-from servotwin.cli.main import main
+from servotwin.cli.commands import main
 from servotwin.models import signals
 
 # Malformed input files, written into the test's input folder by name.

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from servotwin import EHSA, InputFileError, Monitor, faults, sine, step
-from servotwin.cli.main import main
+from servotwin.cli.commands import main
 from servotwin.monitoring import evaluate
 from servotwin.monitoring.calibrate import Calibration, calibrate
 

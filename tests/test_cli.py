@@ -6,7 +6,7 @@ import pandas as pd
 import pytest
 
 from servotwin import EHSA
-from servotwin.cli.main import UNBOUNDED, main
+from servotwin.cli.commands import UNBOUNDED, main
 
 
 def _json(capsys, argv):

@@ -15,7 +15,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st_
 
 from servotwin import EHSA, EMA, ParameterError
-from servotwin.cli.main import main
+from servotwin.cli.commands import main
 from servotwin.params.datasheet import example
 
 PSI = 0.45359237 * 9.80665 / 0.0254**2  # [Pa]

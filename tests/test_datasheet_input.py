@@ -9,7 +9,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from servotwin import EHSA, EMA, InputFileError, ParameterError, ServotwinError, UnitError
-from servotwin.cli.main import main
+from servotwin.cli.commands import main
 from servotwin.params.datasheet import to_toml
 from test_datasheet import SHEET_45, SHEET_90, SHEET_EMA
 

@@ -10,7 +10,7 @@ from hypothesis import strategies as hs
 
 import servotwin as st
 from servotwin.analysis import design, freqresp
-from servotwin.cli.main import main
+from servotwin.cli.commands import main
 from servotwin.params import EMA
 
 

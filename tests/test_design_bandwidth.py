@@ -10,7 +10,7 @@ import pytest
 
 import servotwin as st
 from servotwin.analysis import design, freqresp, linear
-from servotwin.cli.main import main
+from servotwin.cli.commands import main
 from servotwin.params import EMA
 
 

@@ -9,7 +9,7 @@ import pytest
 import servotwin as st
 from servotwin import sweep
 from servotwin.analysis import metrics
-from servotwin.cli.main import main
+from servotwin.cli.commands import main
 
 
 def test_every_of_result_key_is_a_sweep_metric(capsys):

@@ -9,7 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as hs
 
 import servotwin as st
-from servotwin.cli.main import main
+from servotwin.cli.commands import main
 
 P = st.EMA.default()
 

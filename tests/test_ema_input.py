@@ -7,7 +7,7 @@ import pandas as pd
 import pytest
 
 import servotwin as st
-from servotwin.cli.main import main
+from servotwin.cli.commands import main
 
 P = st.EMA.default()
 

@@ -14,8 +14,8 @@ import servotwin as st
 from servotwin import sweep
 from servotwin.analysis import design, freqresp, validity
 from servotwin.base import files
+from servotwin.cli.commands import main
 from servotwin.cli.common import flag_wording, flags
-from servotwin.cli.main import main
 from servotwin.export import export_fmu, export_monitor
 from servotwin.monitoring.monitor import Monitor
 from servotwin.params import datasheet

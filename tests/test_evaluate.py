@@ -10,7 +10,7 @@ import pytest
 
 from servotwin import EHSA, EMA, faults
 from servotwin.base import interrupt
-from servotwin.cli.main import main
+from servotwin.cli.commands import main
 from servotwin.monitoring import evaluate
 
 FAST = ("leakage", "friction", "valve_gain", "spool_jam", "sensor_bias")

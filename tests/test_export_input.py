@@ -6,7 +6,7 @@ import shutil
 import pytest
 
 import servotwin as st
-from servotwin.cli.main import main
+from servotwin.cli.commands import main
 from servotwin.export import compiler
 
 

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import servotwin as st
-from servotwin.cli.main import main
+from servotwin.cli.commands import main
 
 COMPILERS = [c for c in ("gcc", "clang") if shutil.which(c)]
 STRICT = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O2"]

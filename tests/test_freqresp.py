@@ -9,7 +9,7 @@ import pytest
 
 import servotwin as st
 from servotwin.analysis import freqresp, linear
-from servotwin.cli.main import main
+from servotwin.cli.commands import main
 from servotwin.equivalence.derive import rate_limit
 from servotwin.params import EMA
 

@@ -11,7 +11,7 @@ from hypothesis import strategies as hs
 
 import servotwin as st
 from servotwin.analysis import freqresp
-from servotwin.cli.main import main
+from servotwin.cli.commands import main
 
 
 def nullgain(**changes):

@@ -18,7 +18,7 @@ from hypothesis import strategies as st
 
 import servotwin as stw
 from servotwin import EHSA, MSD, sweep
-from servotwin.cli.main import main
+from servotwin.cli.commands import main
 from servotwin.errors import ServotwinError
 from servotwin.models import signals
 

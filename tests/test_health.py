@@ -10,7 +10,7 @@ import pandas as pd
 import pytest
 
 from servotwin import EHSA, ParameterError, faults
-from servotwin.cli.main import main
+from servotwin.cli.commands import main
 from servotwin.monitoring import evaluate
 from servotwin.monitoring.health import Threshold, prognose, track
 

@@ -14,7 +14,7 @@ import pytest
 import servotwin as st
 from servotwin import EHSA, MSD, sweep
 from servotwin.base import memory, records
-from servotwin.cli.main import main
+from servotwin.cli.commands import main
 from servotwin.errors import (
     InputFileError,
     OutputFileError,
@@ -430,7 +430,7 @@ def _stream_bytes(data, tmp_path, *extra):
     feed = tmp_path / "stdin"
     feed.write_bytes(data)
     with open(feed, "rb") as stdin:
-        done = subprocess.run([sys.executable, "-m", "servotwin.cli.main", "monitor", "--stream",
+        done = subprocess.run([sys.executable, "-m", "servotwin.cli", "monitor", "--stream",
                                "--model", "msd", *extra], stdin=stdin, capture_output=True, check=False,
                               text=True, timeout=60, cwd=tmp_path)
     return done.returncode, done.stdout.splitlines(), done.stderr.splitlines()
@@ -470,7 +470,7 @@ def test_a_stream_from_dev_zero_is_one_line_at_once(tmp_path):
     import sys
 
     with open("/dev/zero", "rb") as stdin:
-        done = subprocess.run([sys.executable, "-m", "servotwin.cli.main", "monitor", "--stream"],
+        done = subprocess.run([sys.executable, "-m", "servotwin.cli", "monitor", "--stream"],
                               stdin=stdin, capture_output=True, text=True, timeout=60,
                               check=False)
     assert done.returncode == 2 and done.stdout == ""

@@ -45,7 +45,7 @@ def test_a_cli_sweep_whose_only_worker_is_killed_stops_with_one_line(tmp_path):
             # 20,000 tasks of a few ms: the client fetches results all the time, so the kill
             # lands on some in flight (one worker: minutes of work).
             cli = subprocess.Popen(
-                [sys.executable, "-m", "servotwin.cli.main", "sweep", "msd", "--vary",
+                [sys.executable, "-m", "servotwin.cli", "sweep", "msd", "--vary",
                  "M=100:300:20000", "--command", "step:1mm", "--t-end", "0.01", "--chunk", "1",
                  "--scheduler", cluster.scheduler_address, "--out", str(out)],
                 cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -87,7 +87,7 @@ def test_a_cli_sweep_whose_scheduler_is_killed_stops_with_one_line(tmp_path):
             worker = _worker(address)
             client.wait_for_workers(1, timeout=HARD_TIMEOUT)
             cli = subprocess.Popen(
-                [sys.executable, "-m", "servotwin.cli.main", "sweep", "msd", "--vary",
+                [sys.executable, "-m", "servotwin.cli", "sweep", "msd", "--vary",
                  "M=100:300:20000", "--command", "step:1mm", "--t-end", "0.01", "--chunk", "1",
                  "--scheduler", address, "--out", str(out)],
                 cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)

@@ -9,7 +9,7 @@ import pytest
 
 from servotwin import EHSA, ParameterError, equivalent, faults, simulate
 from servotwin.base.records import Record
-from servotwin.cli.main import main
+from servotwin.cli.commands import main
 from servotwin.models import signals
 from servotwin.monitoring import evaluate, identify
 from servotwin.monitoring.monitor import Monitor, apparent

@@ -120,7 +120,7 @@ def cycles(edges):
 def test_the_walk_finds_the_cli_modules_and_their_imports():
     edges = graph()
     assert "servotwin.cli.common" in edges["servotwin.cli.monitor"]
-    assert {"servotwin.cli.sweep", "servotwin.cli.monitor"} <= edges["servotwin.cli.main"]
+    assert {"servotwin.cli.sweep", "servotwin.cli.monitor"} <= edges["servotwin.cli.commands"]
     assert "servotwin.models.core" in edges["servotwin.models.msd"]  # relative, one dot
     assert "servotwin.base.units" in edges["servotwin.cli.common"]  # relative, two dots
 
@@ -158,7 +158,7 @@ def test_the_command_line_imports_its_shared_helpers_from_below():
     edges = graph()
     for name in edges:
         if name.startswith("servotwin.cli.") and name != "servotwin.cli.__main__":
-            assert "servotwin.cli.main" not in edges[name], f"{name} imports cli.main back"
+            assert "servotwin.cli.commands" not in edges[name], f"{name} imports cli.commands back"
     assert not {n for n in edges["servotwin.cli.common"] if n.startswith("servotwin.cli")}
 
 
@@ -211,3 +211,11 @@ def test_every_old_name_is_a_module_that_moved():
                                               "export")} | {
         name.rpartition(".")[2] for name in modules() if name.count(".") == 2}
     assert not {old for old in MOVED if f"servotwin.{old}" in modules()}
+
+
+def test_the_command_lines_entry_point_is_where_it_was(capsys):
+    from servotwin.cli import commands, main, parser
+
+    assert main is commands.main and parser is commands.parser
+    assert main(["equivalent", "msd"]) == 0  # servotwin = "servotwin.cli:main"
+    assert "Krel" in capsys.readouterr().out

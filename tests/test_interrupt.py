@@ -64,7 +64,7 @@ def test_a_finished_folder_replaces_files_of_an_existing_one(tmp_path):
 
 
 def _cli(args, cwd):
-    return subprocess.Popen([sys.executable, "-m", "servotwin.cli.main", *args], cwd=cwd,
+    return subprocess.Popen([sys.executable, "-m", "servotwin.cli", *args], cwd=cwd,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
 

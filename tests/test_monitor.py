@@ -14,7 +14,7 @@ from hypothesis import strategies as st
 
 from servotwin import EHSA, MSD, ParameterError, faults
 from servotwin import simulate as st_simulate
-from servotwin.cli.main import main
+from servotwin.cli.commands import main
 from servotwin.monitoring import evaluate
 from servotwin.monitoring.monitor import Monitor, apparent, cusum_threshold
 

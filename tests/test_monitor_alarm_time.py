@@ -10,7 +10,7 @@ import json
 
 import pytest
 
-from servotwin.cli.main import main
+from servotwin.cli.commands import main
 
 T0, DT, JUMP, ROWS = 0.5, 1e-4, 30, 60  # the record does not start at t = 0
 SIGMA = ["--model", "msd", "--sigma", "1e-6"]

@@ -11,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from servotwin import MSD, ParameterError
-from servotwin.cli.main import main
+from servotwin.cli.commands import main
 from servotwin.monitoring.monitor import INVALID, Monitor
 
 MSD0 = MSD.default()

@@ -21,7 +21,7 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from servotwin import ParameterError, SignalError, UnitError
-from servotwin.cli.main import main
+from servotwin.cli.commands import main
 from servotwin.models import signals
 from servotwin.params import EHSA, EMA, MSD
 

@@ -68,7 +68,7 @@ def test_the_command_line_writes_a_figure_without_a_display(tmp_path, display):
 
 
 def test_only_a_command_line_process_chooses_agg(monkeypatch, capsys):
-    from servotwin.cli.main import main
+    from servotwin.cli.commands import main
 
     monkeypatch.delenv("MPLBACKEND", raising=False)
     assert main(["equivalent", "msd"]) == 0  # called by a program: its backend is its own

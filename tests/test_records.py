@@ -8,7 +8,7 @@ import pytest
 
 from servotwin import InputFileError, UnitError
 from servotwin.base import records
-from servotwin.cli.main import main
+from servotwin.cli.commands import main
 
 T = np.array([0.0, 1e-4, 2e-4, 3e-4, 4e-4, 5e-4])
 

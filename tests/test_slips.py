@@ -17,7 +17,7 @@ from hypothesis import strategies as st_
 
 import servotwin as st
 from servotwin import EHSA, EMA, ParameterError, StepSizeError
-from servotwin.cli.main import main
+from servotwin.cli.commands import main
 from servotwin.params import slips
 from servotwin.params.effect import IneffectiveParameterWarning
 

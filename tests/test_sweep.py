@@ -6,7 +6,7 @@ import xarray as xr
 
 import servotwin as st
 from servotwin import sweep
-from servotwin.cli.main import main
+from servotwin.cli.commands import main
 from servotwin.errors import OutputFileError, ParameterError
 from servotwin.simulation.batch import simulate_batch
 

@@ -9,7 +9,7 @@ import servotwin as st
 from servotwin.analysis import linear, validity
 from servotwin.analysis.compare import compare
 from servotwin.analysis.validity import Axis, ValidityMap
-from servotwin.cli.main import main
+from servotwin.cli.commands import main
 from servotwin.params import EMA
 
 

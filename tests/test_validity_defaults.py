@@ -9,7 +9,7 @@ import pytest
 
 import servotwin as st
 from servotwin.analysis import validity
-from servotwin.cli.main import main
+from servotwin.cli.commands import main
 from servotwin.params import EMA
 
 

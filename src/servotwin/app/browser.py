@@ -57,7 +57,7 @@ def served(args=(), log=os.devnull):
     """`servotwin app --port N [args]` in its own process; yields its URL once it answers."""
     port = free_port()
     with open(log, "w") as out:
-        proc = subprocess.Popen([sys.executable, "-m", "servotwin.cli.main", "app", "--port",
+        proc = subprocess.Popen([sys.executable, "-m", "servotwin.cli", "app", "--port",
                                  str(port), *args], stdout=out, stderr=subprocess.STDOUT)
     url = f"http://localhost:{port}/"
     try:

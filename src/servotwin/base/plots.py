@@ -4,7 +4,7 @@ actuator and the scenario, tick labels in engineering notation in display units.
 
 The backend is the user's: a notebook's inline one, a desktop window, or Agg, which
 matplotlib falls back to with no display. The command line, which only writes files,
-runs on Agg unless MPLBACKEND names another (cli.main)."""
+runs on Agg unless MPLBACKEND names another (cli.commands.main)."""
 
 import matplotlib.pyplot as plt
 import numpy as np
