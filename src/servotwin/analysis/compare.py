@@ -9,7 +9,7 @@ from ..base import memory
 from ..equivalence.derive import equivalent
 from ..errors import ParameterError, ResultError
 from ..models import signals
-from ..simulation.simulate import DEFAULT_DT, DEFAULT_T_END, FULL_MODELS, every_of, grid, simulate
+from ..simulation.simulate import DEFAULT_DT, FULL_MODELS, every_of, grid, simulate, sized
 from .metrics import of_result
 
 
@@ -147,10 +147,11 @@ class Comparison:
         return block("Comparison", self._summary_rows())
 
 
-def compare(params, command=None, load=None, t_end=DEFAULT_T_END, dt=DEFAULT_DT, every=1,
+def compare(params, command=None, load=None, t_end=None, dt=DEFAULT_DT, every=1,
             x0=None):
     """Run the full model `params` and its equivalent MSD on the same command and load
-    (as `simulate` takes them). x0: the full model's initial state as `simulate` takes
+    (as `simulate` takes them), for `t_end` [s] (None: the run the full model's
+    equivalent settles in, simulate.sized_t_end). x0: the full model's initial state as `simulate` takes
     it; the equivalent starts at the same position XJ and rate DXJ (or in its own trim
     with "trim")."""
     if type(params) not in FULL_MODELS:
@@ -159,6 +160,7 @@ def compare(params, command=None, load=None, t_end=DEFAULT_T_END, dt=DEFAULT_DT,
     command = signals.parse(command if command is not None else signals.Zero(), "command")
     load = signals.parse(load if load is not None else signals.Zero(), "load")
     eq = equivalent(params)
+    t_end = sized(params, t_end, dt)
     check_memory(params, t_end, dt, every)
     full = simulate(params, command, load, t_end, dt, every, x0)
     start = x0 if x0 is None or isinstance(x0, str) else \

@@ -32,7 +32,7 @@ from ..errors import DaskError, OutputFileError, ParameterError
 from ..params import slips
 from ..params.effect import refuse_inactive
 from ..simulation.batch import _si_array, simulate_batch
-from ..simulation.simulate import DEFAULT_DT, DEFAULT_T_END, steps
+from ..simulation.simulate import DEFAULT_DT, sized, steps
 
 SCALES = ("lin", "log")
 DISTRIBUTIONS = ("uniform", "normal")
@@ -160,7 +160,7 @@ def monte_carlo(base, tolerances, samples, seed):
 
 
 # running ---------------------------------------------------------------------------
-def run(base, vary, command=None, load=None, t_end=DEFAULT_T_END, dt=DEFAULT_DT,
+def run(base, vary, command=None, load=None, t_end=None, dt=DEFAULT_DT,
         keep="metrics", chunk=None, scheduler=None, progress=False, attrs=None, deadline=None,
         extra=()):
     """All runs of `vary` ({name: values}, one per run) over `base`, in chunks.
@@ -174,6 +174,7 @@ def run(base, vary, command=None, load=None, t_end=DEFAULT_T_END, dt=DEFAULT_DT,
     whose workers are all gone stops after WORKERS_GRACE seconds with a DaskError.
     """
     refuse_inactive(base, list(vary), "vary")  # before any chunk starts
+    t_end = sized(base, t_end, dt)  # None: the run `base` settles in (simulate.sized_t_end)
     with slips.named(base):
         return _run(base, vary, command, load, t_end, dt, keep, chunk, scheduler, progress,
                     attrs, deadline, extra)

@@ -17,6 +17,7 @@ from ..params.slips import with_slips
 from .common import (
     EXIT_BAD_INPUT,
     PLOT_FORMATS,
+    T_END_HELP,
     _add_params,
     _count,
     _Parser,
@@ -29,7 +30,7 @@ from .common import (
 
 
 def _add_scenario(sub):
-    from ..simulation.simulate import DEFAULT_DT, DEFAULT_T_END
+    from ..simulation.simulate import DEFAULT_DT
 
     sub.add_argument("--ideal", action="store_true",
                      help="instant valve, no limits, no friction: the linear limit")
@@ -37,8 +38,8 @@ def _add_scenario(sub):
                      help="position command, e.g. step:0.9mm, ramp:0.1@0.01, sine:1mm,5Hz")
     sub.add_argument("--load", default=None, metavar="SPEC",
                      help="external load FR (positive opposes positive motion), e.g. step:8kN")
-    sub.add_argument("--t-end", type=_seconds, default=DEFAULT_T_END, metavar="T",
-                     help=f"duration [s] (default {DEFAULT_T_END})")
+    sub.add_argument("--t-end", type=_seconds, default=None, metavar="T",
+                     help=T_END_HELP)
     sub.add_argument("--dt", type=_seconds, default=DEFAULT_DT, metavar="DT",
                      help=f"time step [s] (default {DEFAULT_DT})")
     sub.add_argument("--every", type=_count, default=1, metavar="N",

@@ -14,6 +14,8 @@ from ..errors import ParameterError, ServotwinError, UnitError
 from ..params import MODELS
 
 EXIT_BAD_INPUT = 2
+T_END_HELP = ("duration [s] (default: sized to the actuator, 7.5 time constants of its "
+              "equivalent's slowest mode, at least 0.05 s: 0.05 s for the paper's servo)")
 PLOT_FORMATS = {".png", ".svg", ".pdf"}
 
 

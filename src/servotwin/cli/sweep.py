@@ -21,7 +21,7 @@ from ..analysis.metrics import keys as of_result_keys
 from ..base.files import check_output
 from ..errors import ParameterError
 from ..simulation.batch import metric_names
-from ..simulation.simulate import steps
+from ..simulation.simulate import sized, steps
 from . import common as cli
 
 MODELS = ("ehsa", "ema", "msd")
@@ -29,7 +29,7 @@ MODELS = ("ehsa", "ema", "msd")
 
 def add_parsers(subparsers):
     """Add the `sweep` subcommand to the `servotwin` parser's subparsers."""
-    from ..simulation.simulate import DEFAULT_DT, DEFAULT_T_END
+    from ..simulation.simulate import DEFAULT_DT
 
     sub = subparsers.add_parser("sweep", help="a parameter sweep or a Monte Carlo over "
                                 "tolerances, metrics per run")
@@ -51,8 +51,8 @@ def add_parsers(subparsers):
                      help="Monte Carlo seed (default 0); the same seed gives the same runs")
     sub.add_argument("--command", default=None, metavar="SPEC", help="position command")
     sub.add_argument("--load", default=None, metavar="SPEC", help="external load FR")
-    sub.add_argument("--t-end", type=cli._seconds, default=DEFAULT_T_END,
-                     metavar="T", help=f"duration [s] (default {DEFAULT_T_END})")
+    sub.add_argument("--t-end", type=cli._seconds, default=None, metavar="T",
+                     help=cli.T_END_HELP)
     sub.add_argument("--dt", type=cli._seconds, default=DEFAULT_DT, metavar="DT",
                      help=f"time step [s] (default {DEFAULT_DT})")
     sub.add_argument("--metric", action="append", default=[], metavar="NAME",
@@ -77,6 +77,7 @@ def cmd_sweep(args):
     if args.plot:
         check_output(args.plot, sweep.FIGURES, "--plot")
     base = cli.load_params(args)
+    args.t_end = sized(base, args.t_end, args.dt)
     axes, vary, attrs = _runs(args, base)
     metrics = _metrics(args, base)
     kernel = metric_names(base)

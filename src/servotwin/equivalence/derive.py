@@ -18,6 +18,8 @@ the valve lag against the loop crossover Krel/Cass, and Kass/Krel (paper §1).
 import math
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from ..errors import ParameterError
 from ..params import EHSA, EMA, MSD
 
@@ -91,6 +93,17 @@ class Equivalent:
 # The units of the checks (the others are ratios)
 CHECK_UNITS = {"lag": "s", "hydraulic_wn": "rad/s", "transmission_wn": "rad/s",
                "linear_step": "m", "rate_limit": "m/s"}
+
+
+def slowest_decay(msd):
+    """How fast the MSD's slowest mode decays [1/s]: |Re| of its slowest pole; nan when
+    the coefficients' ratios overflow, 0 with no spring (Kass + Krel = 0)."""
+    try:
+        with np.errstate(all="ignore"):
+            poles = np.roots([msd.M, msd.Cass + msd.Crel, msd.Kass + msd.Krel])
+        return float(np.min(np.abs(poles.real)))
+    except np.linalg.LinAlgError:
+        return math.nan
 
 
 def crossover(msd):

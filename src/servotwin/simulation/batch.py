@@ -28,7 +28,7 @@ from ..params import EHSA, EMA, MSD, slips
 from ..params.base import ParamSet, _shortest
 from ..params.effect import inactive, refuse_inactive
 from . import stepsize
-from .simulate import DEFAULT_DT, DEFAULT_T_END, every_of, fastest_modes, grid, inputs
+from .simulate import DEFAULT_DT, every_of, fastest_modes, grid, inputs, sized
 
 KEEPS = ("trajectory", "final", "metrics")
 GUARDED_RUNS = 64  # above this many runs the step-size guard checks the extreme ones only
@@ -37,7 +37,7 @@ MSD_COEFFICIENTS = ("M", "Kass", "Krel", "Crel", "Cass")
 FULL_MODELS = {EHSA: (ehsa, full_batch.EHSA), EMA: (ema, full_batch.EMA)}
 
 
-def simulate_batch(params, vary=None, command=None, load=None, t_end=DEFAULT_T_END,
+def simulate_batch(params, vary=None, command=None, load=None, t_end=None,
                    dt=DEFAULT_DT, keep="trajectory", every=1, parallel=True):
     """Simulate many runs from rest in one compiled call.
 
@@ -47,6 +47,7 @@ def simulate_batch(params, vary=None, command=None, load=None, t_end=DEFAULT_T_E
         a text such as "step:0.9mm", a (t, values) pair, a pandas Series indexed by
         time, a function of an array of times); or a list of them, one per run. A list
         is always one signal per run; a tuple is always one signal (a (t, values) pair).
+    t_end: the runs' duration [s]; None sizes it to the (first) set, as simulate does.
     keep: "trajectory" (every `every`-th sample), "final" (the channels at t_end) or
         "metrics" (final, peak, t_peak, overshoot and, for a full model, max_diff and
         max_rel_diff against its equivalent mass-spring-damper).
@@ -57,6 +58,8 @@ def simulate_batch(params, vary=None, command=None, load=None, t_end=DEFAULT_T_E
         raise ParameterError(f"keep = {keep!r} is not allowed; use one of {', '.join(KEEPS)}")
     numbers.whole("every", every, 1)
     runs = _runs(params, vary)
+    first = params[0] if isinstance(params, Sequence) and len(params) else params
+    t_end = sized(first, t_end, dt)
     n, dt = grid(t_end, dt)
     if keep == "trajectory":
         every = every_of(every, n)

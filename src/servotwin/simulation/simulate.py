@@ -6,6 +6,7 @@ import math
 import numpy as np
 
 from ..base import memory, numbers
+from ..equivalence.derive import equivalent, slowest_decay
 from ..errors import ParameterError, ResultError, SignalError, StepSizeError
 from ..models import ehsa as ehsa_model
 from ..models import ema as ema_model
@@ -15,12 +16,34 @@ from ..params import EHSA, EMA, MSD
 from . import initial, stepsize
 from .results import Result
 
-DEFAULT_T_END = 0.05  # [s] the paper's cases
+DEFAULT_T_END = 0.05  # [s] the paper's cases, and the shortest default run
+SETTLE_SPANS = 7.5  # a default run lasts this many slowest time constants: exp(-7.5) = 0.06 %
+SIZED_MAX_STEPS = 1_000_000  # and at most this many steps (10 s at the default dt)
 DEFAULT_DT = 1e-5  # [s] 5 steps per servovalve time constant of the default EHSA
 MAX_STEPS = 50_000_000  # beyond this a run would not fit in memory as a trajectory
 
 # The full models: parameter set type -> kernel module
 FULL_MODELS = {EHSA: ehsa_model, EMA: ema_model}
+
+
+def sized_t_end(params, dt=DEFAULT_DT):
+    """The default duration [s] for `params`: SETTLE_SPANS time constants of its
+    equivalent's slowest mode, so that a step settles well inside the run (0.05 s, the
+    paper's, for its servo; 0.54 s for a 60 Hz-valve rudder EHSA), at least
+    DEFAULT_T_END and at most SIZED_MAX_STEPS steps of `dt`. A set with no finite
+    equivalent, or no spring to settle on, runs DEFAULT_T_END."""
+    try:
+        rate = slowest_decay(equivalent(params).msd)
+    except (ParameterError, TypeError):  # the run's own checks then say what is wrong
+        return DEFAULT_T_END
+    if not (math.isfinite(rate) and rate > 0):
+        return DEFAULT_T_END
+    return min(max(DEFAULT_T_END, SETTLE_SPANS / rate), max(DEFAULT_T_END, SIZED_MAX_STEPS * dt))
+
+
+def sized(params, t_end, dt):
+    """`t_end` as given, or (None) sized_t_end of `params` at the step `dt` (checked)."""
+    return sized_t_end(params, grid(DEFAULT_T_END, dt)[1]) if t_end is None else t_end
 
 
 def steps(t_end, dt):
@@ -96,7 +119,7 @@ def _stack(command, load, times, left):
     return u
 
 
-def simulate(params, command=None, load=None, t_end=DEFAULT_T_END, dt=DEFAULT_DT, every=1,
+def simulate(params, command=None, load=None, t_end=None, dt=DEFAULT_DT, every=1,
              x0=None):
     """Simulate `params` (an EHSA, EMA or MSD set); returns a Result.
 
@@ -104,7 +127,8 @@ def simulate(params, command=None, load=None, t_end=DEFAULT_T_END, dt=DEFAULT_DT
     positive motion (the MSD sees F = -FR). Each is a Signal (``st.step("0.9 mm")``), a
     text (``"step:0.9mm"``, ``"sine:1mm,5Hz"``), a pair of arrays (t [s], values in SI),
     a pandas Series indexed by time [s], or a function of an array of times.
-    t_end, dt: duration and time step [s]; every: keep every n-th sample.
+    t_end, dt: duration and time step [s] (t_end None: sized_t_end, the run in which
+    the actuator's equivalent settles); every: keep every n-th sample.
     x0: the initial state. None starts at rest at zero; a dict sets states by name, SI
     or text with a unit (EHSA XS, VS, PJ, XJ, DXJ; EMA I, XM, VM, XJ, DXJ; MSD x, v;
     those not given start at rest, a rigid rotor with the surface), e.g.
@@ -116,7 +140,7 @@ def simulate(params, command=None, load=None, t_end=DEFAULT_T_END, dt=DEFAULT_DT
                                                  else signals.Zero(), "command"))
     load = signals.parse(load if load is not None else signals.Zero(), "load")
     numbers.whole("every", every, 1, error=StepSizeError)
-    n, dt = grid(t_end, dt)
+    n, dt = grid(sized(params, t_end, dt), dt)
     every = every_of(every, n)
     module = FULL_MODELS.get(type(params))
     if module is None and not isinstance(params, MSD):
