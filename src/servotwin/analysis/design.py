@@ -38,7 +38,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import brentq, minimize_scalar
 
-from ..equivalence.derive import equivalent, rate_limit
+from ..equivalence.derive import equivalent, rate_limit, slowest_decay
 from ..errors import ParameterError
 from ..models import signals
 from ..simulation.simulate import DEFAULT_T_END, FULL_MODELS, MAX_STEPS
@@ -378,12 +378,7 @@ def _amount(step):
 
 def _check_time(eq):
     m = eq.msd
-    try:
-        with np.errstate(all="ignore"):
-            poles = np.roots([m.M, m.Cass + m.Crel, m.Kass + m.Krel])
-        slowest = float(np.min(np.abs(poles.real)))
-    except np.linalg.LinAlgError:  # the coefficients' ratios overflow
-        slowest = math.nan
+    slowest = slowest_decay(m)
     if not (math.isfinite(slowest) and slowest > 0):
         raise ParameterError(f"design: the designed equivalent (M = {m.M:.3g} kg, "
                              f"Crel = {m.Crel:.3g} N*s/m, Krel = {m.Krel:.3g} N/m) has no "

@@ -40,7 +40,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..base.units import to_si
-from ..equivalence.derive import equivalent
+from ..equivalence.derive import equivalent, slowest_decay
 from ..errors import ParameterError
 from ..models import signals
 from ..params import slips
@@ -184,9 +184,7 @@ def _span(p, name):
 def run_length(p):
     """The default run [s]: SETTLE slowest time constants of the equivalent, at least
     the paper's 0.05 s."""
-    m = equivalent(p).msd
-    poles = np.roots([m.M, m.Cass + m.Crel, m.Kass + m.Krel])
-    return max(DEFAULT_T_END, SETTLE / float(np.min(np.abs(poles.real))))
+    return max(DEFAULT_T_END, SETTLE / slowest_decay(equivalent(p).msd))
 
 
 def design_point(p, x, y):

@@ -6,10 +6,11 @@ Defaults are sized to the actuator (DESIGN §7.4), not taken from the paper's se
   (equivalence.linear_step) or of the end stop, whichever is smaller, rounded down to
   two digits (the paper's 0.9 mm for its EHSA, whose linear step is 1 mm; 0.9 mm for
   a servo without limits);
-- run length: SETTLE_SPANS slowest time constants of the equivalent, rounded up to a
-  1-2-5 value (the paper's 0.05 s for its EHSA, whose slowest pole is at 156 rad/s):
+- run length: the library's sized to the actuator (simulate.sized_t_end: 7.5 slowest
+  time constants of the equivalent, at least 0.05 s), rounded up to a
+  1-2-5 value (the paper's 0.05 s for its EHSA, whose slowest pole is at 175 rad/s):
   its 2 % settling time lies well inside the run, and by the end the slow mode has
-  decayed to exp(-7.5) = 0.06 % of the step (DEFAULT_T_END for a servo that does not
+  decayed to exp(-7.5) = 0.06 % of the step (0.05 s for a servo that does not
   return, Krel + Kass = 0);
 - time step: "auto", the library's default or finer where the model's fastest mode
   asks for it (linear.accurate_dt).
@@ -18,14 +19,12 @@ Defaults are sized to the actuator (DESIGN §7.4), not taken from the paper's se
 import math
 from dataclasses import dataclass
 
-import numpy as np
-
 from ..analysis.linear import accurate_dt
 from ..base.units import to_si
-from ..equivalence.derive import equivalent, linear_step
+from ..equivalence.derive import linear_step
 from ..errors import StepSizeError
 from ..models import signals
-from ..simulation.simulate import DEFAULT_T_END
+from ..simulation.simulate import sized_t_end
 from .fields import number_text
 
 # The fields of a scenario, with what each takes (the page's tooltips).
@@ -37,7 +36,6 @@ SCENARIO_LABELS = {
     "t_end": "run length, e.g. 0.05 s or 50 ms",
     "dt": "time step, e.g. 10 us; auto: the default or finer, as the model's fastest mode asks",
 }
-SETTLE_SPANS = 7.5
 STEP_SHARE = 0.9
 PAPER_STEP = 9e-4  # [m] the step of a servo with no limit at all (the paper's step case)
 AUTO = "auto"
@@ -93,17 +91,9 @@ def sized(p):
     """The default scenario of the full-model set `p` (see the module's docstring)."""
     step = STEP_SHARE * min(linear_step(p), p.XJM)
     step = step if math.isfinite(step) else PAPER_STEP
-    length = run_length(p)
-    length = length if math.isfinite(length) else DEFAULT_T_END
+    length = sized_t_end(p)
     return Scenario(command=f"step:{number_text(round_down(step * 1e3))}mm",
                     t_end=f"{number_text(nice(length))} s")
-
-
-def run_length(p):
-    """SETTLE_SPANS slowest time constants [s] of the equivalent of `p`."""
-    m = equivalent(p).msd
-    slowest = float(np.min(np.abs(np.roots([m.M, m.Cass + m.Crel, m.Kass + m.Krel]).real)))
-    return SETTLE_SPANS / slowest if slowest > 0 else math.inf
 
 
 def round_down(x, digits=2):
