@@ -18,6 +18,7 @@ crossing with its 95 % interval against the truth.
 
 import argparse
 import json
+import math
 import os
 
 import numpy as np
@@ -66,12 +67,16 @@ def main():
                     f"Krel<{THRESHOLD:.0%}", "--out", folder]) == 0
         with open(os.path.join(folder, "summary.json")) as fh:
             s = json.load(fh)
-        lo, hi = s["crossing_interval"]
-        rows.append(f"| {share} ({count} flights) | {s['crossing']:.1f} | [{lo:.1f}, {hi:.1f}] "
-                    f"| {TRUTH:g} | {'yes' if lo <= TRUTH <= hi else 'NO'} | {s['trend']} |")
+        # JSON has no infinity: a crossing beyond the horizon is written as null.
+        mid, lo, hi = (math.inf if v is None else v
+                       for v in (s["crossing"], *s["crossing_interval"]))
+        b = "unknown" if s["structure_error"] is None else f"{s['structure_error']:.2%}"
+        rows.append(f"| {share} ({count} flights) | {mid:.2f} | [{lo:.2f}, {hi:.2f}] "
+                    f"| {TRUTH:g} | {'yes' if lo <= TRUTH <= hi else 'NO'} | {s['trend']} "
+                    f"| {b} |")
     print(f"{args.actuator}: load average {os.getloadavg()}")
     print("| history used | predicted crossing (flight) | 95 % interval | truth | covered "
-          "| trend |\n|---|---|---|---|---|---|")
+          "| trend | scale error b |\n|---|---|---|---|---|---|---|")
     print("\n".join(rows))
 
 

@@ -51,7 +51,7 @@ from .equivalence import crossover, equivalent, linear_step, rate_limit
 from .errors import InputFileError, ParameterError
 from .files import write_text
 from .identify import COEFFICIENTS, fit_msd
-from .monitor import LAGUERRE, Monitor, activity, model_error_features
+from .monitor import LAGUERRE, Monitor, activity, apparent, model_error_features
 from .params import EHSA, EMA, MSD
 
 MARGIN = 1.5  # the bound is widened by this for commands the records did not hold
@@ -86,6 +86,7 @@ class Calibration:
     poles: tuple = (0.0, 0.0)
     weights: tuple = (0.0,) * (2 * LAGUERRE)
     records: dict = field(default_factory=dict)
+    formula: dict = field(default_factory=dict)  # the parameter file's equivalent, if given
 
     def prior(self):
         """A stand-in for the actuator: the fitted MSD, with the rate limit that tells
@@ -131,14 +132,20 @@ class Calibration:
                   f"false_alarm_rate = {self.false_alarm_rate!r}  # 1/s, in nominal running",
                   f"k = {self.k!r}  # CUSUM reference value, sigmas",
                   f"rate_limit = {self.rate_limit!r}  # m/s, tells command steps from ramps",
-                  "", "[records]  # what the calibration came from"]
+                  ""]
+        if self.formula:
+            lines.append("[formula]  # the parameter file's equivalent (apparent mass), "
+                         "against which `health` measures the identification's error")
+            lines += [f"{n} = {v!r}  # {UNITS[n]}" for n, v in self.formula.items()]
+            lines.append("")
+        lines.append("[records]  # what the calibration came from")
         for key, value in self.records.items():
             lines.append(f"{key} = {_toml_value(value)}")
         return "\n".join(lines) + "\n"
 
     def write(self, path):
         if os.path.splitext(os.fspath(path))[1].lower() != ".toml":
-            raise ParameterError(f"--out: {os.fspath(path)!r} must end in .toml")
+            raise ParameterError(f"path: {os.fspath(path)!r} must end in .toml")
         write_text(self.to_toml(), path)
 
     @classmethod
@@ -168,7 +175,9 @@ class Calibration:
                 rate_limit=_number(det, "rate_limit", name, positive=True, inf=True),
                 poles=_numbers(err, "poles", 2, name), weights=_numbers(
                     err, "weights", 2 * LAGUERRE, name, signed=True),
-                records=dict(data.get("records", {})))
+                records=dict(data.get("records", {})),
+                formula={c: _number(data["formula"], c, name, positive=c == "M")
+                         for c in COEFFICIENTS if c in data.get("formula", {})})
         except (KeyError, TypeError) as exc:
             raise InputFileError(f"calibration {name!r} lacks {exc}; write it with "
                                  "`servotwin monitor calibrate`") from None
@@ -248,7 +257,9 @@ def calibrate(records, params=None, false_alarm_rate=1e-4, margin=MARGIN, k=1.0,
                  "crossover": [crossover(f.msd) for f in fits],
                  "rms_residual": [float(np.sqrt(np.mean(r**2))) for r in residuals],
                  "load_known": [r.FR is not None and bool(np.any(r.FR != 0)) for r in records],
-                 "M_held": all("M" in f.fixed for f in fits)})
+                 "M_held": all("M" in f.fixed for f in fits)},
+        formula={c: getattr(apparent(params), c) for c in COEFFICIENTS}
+        if isinstance(params, (EHSA, EMA)) else {})
     cal.monitor()  # the detector levels for this rate and step are checked here
     return cal
 

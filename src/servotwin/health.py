@@ -12,6 +12,19 @@ the 2.5 and 97.5 percentiles taken (a draw that never crosses within HORIZON tim
 history counts as beyond it). The baseline of a relative threshold is the
 calibration's value, or the mean of the first BASELINE flights.
 
+The equivalent the fits use is not the actuator: its coefficients are what a record
+shows of it, and on a real valve they are off the parameter file's formula (on the
+elevator EHSA of benchmarks/datasheets, an orifice-law valve, the identified Krel is
+4.5 % below GAP (GM/KSF) GP AJ at nominal), by an amount that changes as the actuator
+wears (there its fall with a valve-gain loss reads 2 % slower than the formula's, a
+crossing one flight late in 41), which no scatter about the trend shows. Where the
+formula is known (a calibration made with --params, or the parameter file itself),
+that nominal discrepancy b = |identified / formula - 1| is taken as the 95 % bound of
+the identification's scale error on changes: each draw's threshold, in identified
+terms, is the baseline plus (threshold - baseline) (1 + e), e ~ N(0, (b / 1.96)^2)
+(for an absolute threshold, the threshold times (1 + e)). Without the formula the
+interval holds the trend's uncertainty only, and says so.
+
 The axis is the flight number (file order) or a column of the records (`order`: its
 first value in each record, e.g. flight hours); the remaining life is given in it.
 """
@@ -47,13 +60,13 @@ class Threshold:
     def parse(cls, text):
         m = _THRESHOLD.match(text or "")
         if not m or m.group(1) not in COEFFICIENTS:
-            raise ParameterError(f"--threshold {text!r} is not allowed; write COEFFICIENT<"
+            raise ParameterError(f"threshold: {text!r} is not allowed; write COEFFICIENT<"
                                  f"VALUE or >VALUE, e.g. 'Krel<80%' (of its baseline) or "
                                  f"'Cass>2e5' (SI), COEFFICIENT one of {', '.join(COEFFICIENTS)}")
         value = float(m.group(3))
         relative = m.group(4) == "%"
         if not (math.isfinite(value) and value > 0):
-            raise ParameterError(f"--threshold {text!r}: the value must be a positive number")
+            raise ParameterError(f"threshold: {text!r}: the value must be a positive number")
         return cls(m.group(1), m.group(2) == "<", value / 100 if relative else value, relative)
 
     def level(self, baseline):
@@ -108,6 +121,7 @@ class Prognosis:
     interval: tuple  # CONFIDENCE interval of the crossing
     last: float  # the last record's axis value
     crossed: bool  # the last record is already past the threshold
+    structure: float | None = None  # b, the identification's scale error (None: unknown)
 
     @property
     def remaining(self):
@@ -115,14 +129,18 @@ class Prognosis:
 
     def to_dict(self):
         return {"threshold": str(self.threshold), "level": self.level,
+                "structure_error": self.structure,
                 "trend": "line" if self.degree == 1 else "parabola",
                 "trend_coefficients": [float(c) for c in self.coef],
                 "crossing": self.crossing, "crossing_interval": list(self.interval),
                 "last": self.last, "remaining": self.remaining, "crossed": self.crossed}
 
 
-def prognose(table, threshold, baseline=None, seed=0):
-    """A Prognosis from the `track` table for `threshold` (a Threshold or its text)."""
+def prognose(table, threshold, baseline=None, seed=0, formula=None):
+    """A Prognosis from the `track` table for `threshold` (a Threshold or its text).
+    baseline: the coefficient's identified nominal value (default: the mean of the first
+    BASELINE records); formula: its value by the parameter file's equivalent, whose
+    gap to the baseline bounds the identification's scale error (see the module)."""
     if not isinstance(threshold, Threshold):
         threshold = Threshold.parse(threshold)
     name = threshold.name
@@ -143,17 +161,29 @@ def prognose(table, threshold, baseline=None, seed=0):
     horizon = last + HORIZON * span
     # Ahead of the last record; within the history once it is past the threshold.
     start = float(x[0]) if crossed else last
-    crossing = _crossing(coef, level, start, horizon)
+    below = threshold.below
+    crossing = _crossing(coef, level, start, horizon, below)
+    structure = _structure_error(baseline, formula)
     rng = np.random.default_rng(seed)
     draws = rng.multivariate_normal(coef, cov, size=DRAWS, method="svd")
     common = float(np.mean(table[f"{name}_hi"] - table[f"{name}_lo"])) / 2 / 1.96
     offsets = common * rng.standard_normal(DRAWS)
-    crossings = np.array([_crossing(c, level + d, start, horizon)
-                          for c, d in zip(draws, offsets)])
+    scale = 1.0 + (structure or 0.0) / 1.96 * rng.standard_normal(DRAWS)
+    levels = (baseline + (level - baseline) * scale if threshold.relative else level * scale)
+    crossings = np.array([_crossing(c, lv + d, start, horizon, below)
+                          for c, lv, d in zip(draws, levels, offsets)])
     q = 100 * (1 - CONFIDENCE) / 2
-    lo, hi = np.percentile(crossings, [q, 100 - q])
+    # No interpolation: between two draws beyond the horizon it would give inf - inf.
+    lo, hi = np.percentile(crossings, [q, 100 - q], method="inverted_cdf")
     return Prognosis(threshold, level, degree, coef, crossing, (float(lo), float(hi)), last,
-                     crossed)
+                     crossed, structure)
+
+
+def _structure_error(baseline, formula):
+    """b = |baseline / formula - 1|, or None when the formula's value is not known."""
+    if formula is None or not (math.isfinite(formula) and formula > 0):
+        return None
+    return abs(baseline / formula - 1.0)
 
 
 def _trend(x, y):
@@ -172,18 +202,19 @@ def _trend(x, y):
     return best[1], best[2], best[3]
 
 
-def _crossing(coef, level, start, horizon):
+def _crossing(coef, level, start, horizon, below=True):
     """The first axis value in [start, horizon] where the polynomial meets `level`
-    (start itself if it is past it already, inf if it never meets it there)."""
+    (start itself if it is there or past it already: below it for a `below`
+    threshold, above it otherwise; inf if it never meets it there)."""
     shifted = np.array(coef, dtype=float)
     shifted[-1] -= level
     at_start = np.polyval(shifted, start)
+    if at_start == 0 or (at_start < 0) == below:
+        return start
     roots = np.roots(shifted)
     real = sorted(float(r.real) for r in roots if abs(r.imag) < 1e-9 * max(1.0, abs(r))
                   and start <= r.real <= horizon)
-    if real:
-        return real[0]
-    return start if at_start == 0 else math.inf
+    return real[0] if real else math.inf
 
 
 def plot(table, prognosis, path):
@@ -229,8 +260,16 @@ def markdown(table, prognosis):
                 f"interval {p.interval[0]:.4g} to {p.interval[1]:.4g}), "
                 + (f"{-p.remaining:.4g} before the last record" if p.crossed else
                    f"{p.remaining:.4g} after the last record"))
+    if p.structure is None:
+        structure = ("the interval holds the trend's uncertainty only: with no parameter "
+                     "file's formula to set the identified baseline against, the "
+                     "identification's scale error is unknown")
+    else:
+        structure = (f"the interval includes the identification's scale error, up to "
+                     f"{p.structure:.2%} (95 %): the baseline's gap to the parameter "
+                     "file's formula")
     return ("\n".join(lines) + f"\n\nThreshold {p.threshold} = {p.level:.5g}; trend "
-            f"{'line' if p.degree == 1 else 'parabola'}; {when}.\n")
+            f"{'line' if p.degree == 1 else 'parabola'}; {when}; {structure}.\n")
 
 
 def write(table, prognosis, folder):
@@ -264,24 +303,45 @@ def add_parser(subs, add_model):
     h.set_defaults(func=cmd_health)
 
 
+# The library's errors name its arguments; here they are the command's flags.
+FLAGS = {"threshold": "--threshold"}
+
+
+def _flag_wording(call, *args):
+    """call(*args), an error that names one of FLAGS' arguments naming its flag."""
+    try:
+        return call(*args)
+    except ParameterError as exc:
+        text = str(exc)
+        for argument, flag in FLAGS.items():
+            if text.startswith(f"{argument}: "):
+                raise ParameterError(flag + text[len(argument):]) from None
+        raise
+
+
 def cmd_health(args):
     from . import records
     from .cli_common import load_params
 
-    threshold = Threshold.parse(args.threshold)
+    from .monitor import apparent
+
+    threshold = _flag_wording(Threshold.parse, args.threshold)
     check_folder(args.out)
-    baseline = None
+    baseline = formula = None
     if args.calibration:
         from .calibrate import Calibration
 
         cal = Calibration.read(args.calibration)
         prior = cal.prior()
         baseline = cal.msd[threshold.name]
+        formula = cal.formula.get(threshold.name)
     else:
         prior = load_params(args)
+        if args.model != "msd" and (args.params or args.set):
+            formula = getattr(apparent(prior), threshold.name)
     recs = [records.read(p) for p in args.records]
     table = track(recs, prior, args.order)
-    prognosis = prognose(table, threshold, baseline)
+    prognosis = prognose(table, threshold, baseline, formula=formula)
     write(table, prognosis, args.out)
     print(markdown(table, prognosis), end="")
     print(f"wrote table.csv, table.md, summary.json and trend.png to {args.out}")

@@ -191,10 +191,15 @@ def _physical_mass(prior):
 
 
 def _scale(p, name):
+    """The unit a coefficient is fitted in: its start value, or for one that starts at
+    or near zero (Kass, Crel often fit to the bound) a small share of the coefficient it
+    adds to. A start of 1e-18 N*s/m as its own unit would scale its Jacobian column to
+    nothing, and the fit would call it unidentifiable."""
     value = getattr(p, name)
-    if value > 0:
+    floor = {"Kass": 1e-2 * p.Krel, "Crel": 1e-5 * p.Cass}.get(name, 0.0)
+    if value > floor:
         return value
-    return {"Kass": p.Krel, "Crel": p.Cass * 1e-3}.get(name, 1.0) * 1e-2 or 1.0
+    return floor or 1.0
 
 
 def _fit_result(sol, names, scales, fixed, n, extra=1):
@@ -205,11 +210,28 @@ def _fit_result(sol, names, scales, fixed, n, extra=1):
     s2 = float(sol.fun @ sol.fun) / dof
     jac = sol.jac
     _check_identifiable(jac[:, :len(names)], names, sol.x[:len(names)] * scales, fixed)
-    cov = np.linalg.pinv(jac.T @ jac) * s2
-    se = np.sqrt(np.maximum(np.diag(cov), 0.0))
+    se = _stderr(jac, sol.active_mask, s2)
     values = {nm: float(sol.x[j] * scales[j]) for j, nm in enumerate(names)}
     stderr = {nm: float(se[j] * scales[j]) for j, nm in enumerate(names)}
     return Fit(values, stderr, fixed, math.sqrt(s2) * UM, n, dof)
+
+
+def _stderr(jac, active, s2):
+    """Standard errors from s^2 (J^T J)^-1 over the values inside their bounds. A value
+    the fit left on its bound (Kass or Crel at 0: the record asks for less than
+    nothing) is not a free direction: counting it as one would spread its correlation
+    with the others into their intervals (Krel's 14 times wider on a datasheet EHSA
+    whose Crel sits at 0) for a move the bound forbids. It is held there for the
+    others' covariance, and its own error is the one the record gives it alone,
+    s^2 / |J_i|^2, so that an interval about 0 still says the record cannot tell it
+    from 0."""
+    free = np.asarray(active) == 0
+    se = np.empty(jac.shape[1])
+    j = jac[:, free]
+    se[free] = np.sqrt(np.maximum(np.diag(np.linalg.pinv(j.T @ j) * s2), 0.0))
+    norms = np.einsum("ij,ij->j", jac[:, ~free], jac[:, ~free])
+    se[~free] = np.sqrt(s2 / np.maximum(norms, 1e-300))
+    return se
 
 
 def _check_identifiable(jac, names, values, fixed):
