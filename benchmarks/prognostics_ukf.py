@@ -2,13 +2,14 @@
 unscented Kalman filter over a 1 s record (1 kHz) of the full model with a 15 % valve
 gain loss, from the nominal calibration's equivalent (Krel known to 30 %), then its
 Monte Carlo predictor to the Krel threshold (80 % of nominal) with Krel drifting at
-0.2 % of nominal a second. Prints Krel's estimate and interval against the truth, and
+0.2 % of nominal a second. Prints Krel's estimate and its 2-sd (95 %) interval against the truth, and
 the predicted event time against the one the drift gives.
 
     python benchmarks/prognostics_ukf.py [ACTUATOR]     (an EHSA, as in monitor_real.py)
 """
 
 import argparse
+import os
 
 import numpy as np
 from monitor_real import actuator
@@ -36,8 +37,9 @@ def main():
     follow(ukf, rec)
     mean, sd = ukf.x.mean["Krel"], float(np.sqrt(ukf.x.cov[2, 2]))
     truth = m0.Krel * (1 - LOSS)
-    print(f"{args.actuator}: Krel estimate {mean / m0.Krel:.4f} +- {3 * sd / m0.Krel:.4f} "
-          f"(3 sd) of nominal; truth {1 - LOSS:.4f}; off by {abs(mean - truth) / sd:.2f} sd")
+    print(f"{args.actuator}: Krel estimate {mean / m0.Krel:.4f} +- {2 * sd / m0.Krel:.4f} "
+          f"(2 sd, 95 %) of nominal; truth {1 - LOSS:.4f}; off by {abs(mean - truth) / sd:.2f} "
+          f"sd; load average {os.getloadavg()}")
     model.parameters["rate"] = {"Krel": DRIFT * m0.Krel, "Cass": 0.0}
     hold = model.InputContainer({"ComC": 0.0, "FR": 0.0})
     result = MonteCarlo(model).predict(ukf.x, lambda t, x=None: hold, dt=0.05, horizon=400,

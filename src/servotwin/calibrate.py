@@ -239,6 +239,7 @@ def calibrate(records, params=None, false_alarm_rate=1e-4, margin=MARGIN, k=1.0,
     rate = rate_limit(params) if params is not None else math.inf
     bare = Monitor.for_model(prior, dt, msd=model)
     residuals = [bare.fresh().replay(rec.ComC, rec.XJ, rec.FR)[0] for rec in records]
+    rms_equivalent = [float(np.sqrt(np.mean(r**2))) for r in residuals]
     poles = (crossover(model), POLE_RATIO * crossover(model))
     weights = _fit_model_error(records, residuals, dt, poles)
     filtered = Monitor.for_model(prior, dt, msd=model)
@@ -256,6 +257,7 @@ def calibrate(records, params=None, false_alarm_rate=1e-4, margin=MARGIN, k=1.0,
                  "samples": [len(r.t) for r in records],
                  "crossover": [crossover(f.msd) for f in fits],
                  "rms_residual": [float(np.sqrt(np.mean(r**2))) for r in residuals],
+                 "rms_equivalent": rms_equivalent,
                  "load_known": [r.FR is not None and bool(np.any(r.FR != 0)) for r in records],
                  "M_held": all("M" in f.fixed for f in fits)},
         formula={c: getattr(apparent(params), c) for c in COEFFICIENTS}

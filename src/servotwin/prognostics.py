@@ -32,6 +32,7 @@ except ImportError as exc:  # the extra is not installed
                       "'servotwin[prognostics]'") from exc
 
 from .equivalence import crossover
+from .errors import ParameterError
 from .models.expm import expm
 from .params import MSD
 
@@ -106,13 +107,22 @@ def krel_filter(calibration, dt, krel_spread=0.3):
     (servotwin.calibrate.Calibration), for a record sampled every `dt` [s]: (model, its
     nominal MSD, the filter). Krel starts at the calibration's value, known to
     `krel_spread` (a fraction, one sd); Cass to 1 %. The measurement noise is the
-    calibration's model error (its largest rms residual), not the transducer's: it
-    limits what a record tells, and it is correlated over about a loop time constant
-    1/crossover, so its variance is counted once per loop time constant
-    (x 1/(crossover dt)), not once per sample."""
+    model error of the equivalent this model runs, not the transducer's: the largest
+    rms residual of the bare fitted equivalent on the calibration's records
+    (`rms_equivalent`; on a real valve 6-8 um on the aileron EHSA, against 1 um of
+    noise). Not the residual the calibrated monitor leaves after its model-error
+    filter (`rms_residual`, 1 um there): this model has no such filter, and a filter
+    told its misfit is 1 um takes 7 um of a valve's lag for a change of Krel (the
+    aileron's 15 % loss read 16.3 %, 2.8 sd off). The error is correlated over about
+    a loop time constant 1/crossover, so its variance is counted once per loop time
+    constant (x 1/(crossover dt)), not once per sample."""
     m0 = MSD(**calibration.msd)
     model = EquivalentModel.from_msd(m0)
-    spread = max(calibration.records["rms_residual"])
+    if "rms_equivalent" not in calibration.records:
+        raise ParameterError("calibration: its [records] lack rms_equivalent, the bare "
+                             "equivalent's misfit the filter needs; calibrate again with "
+                             "this version (`servotwin monitor calibrate`)")
+    spread = max(calibration.records["rms_equivalent"])
     correlated = max(1.0, 1.0 / (crossover(m0) * dt))
     x0 = MultivariateNormalDist(model.states, [0.0, 0.0, m0.Krel, m0.Cass],
                                 np.diag([1e-12, 1e-8, (krel_spread * m0.Krel) ** 2,
