@@ -361,6 +361,14 @@ def diagnose(fit, nominal, significance=3.0):
 EXPLAINED = 0.5  # a fault must remove at least this share of the nominal misfit
 AMBIGUOUS = 0.01  # faults whose shares differ by less than this are not told apart
 SEARCH = 20.0  # severities are searched up to this many times the documented default
+WHITE = 0.25  # sensor noise: at least this share of the misfit's power is white
+# Faults whose motion a model run cannot replay: a play lets the load hunt in it, and
+# where it goes depends on the transducer noise the loop feeds back, so that on the
+# EMAs' harness even the true backlash, replayed with another noise, explains less
+# than no fault at all in some runs. They are named by what they leave instead: a
+# misfit no replayable fault explains that is motion (within the loop's band), not
+# the white reading sensor noise gives.
+UNREPLAYABLE = ("backlash",)
 
 
 def isolate(record, nominal, alarm_time, sigma, dt=1e-5, lead=0.005, candidates=None):
@@ -374,8 +382,10 @@ def isolate(record, nominal, alarm_time, sigma, dt=1e-5, lead=0.005, candidates=
     largest share of the nominal model's misfit, if at least EXPLAINED, is named; the
     faults within AMBIGUOUS of it are named with it, joined by '|' (from XJ alone a
     torque-motor and a valve gain loss are the same loss of Krel). A misfit no fault
-    explains whose rms is more than twice `sigma` (the nominal residual rms) is named
-    sensor_noise (noise is the one fault with no trajectory to fit).
+    explains whose rms is more than twice `sigma` (the nominal residual rms) is told by
+    its spectrum: sensor_noise if it is white (at least WHITE of its power in the
+    sample-to-sample difference, white_share; noise has no trajectory to fit), else
+    motion, which is an UNREPLAYABLE fault of the model's (backlash), or none named.
     Returns (name or None, {fault: (severity, share of misfit removed)}).
     """
     from . import faults
@@ -386,13 +396,18 @@ def isolate(record, nominal, alarm_time, sigma, dt=1e-5, lead=0.005, candidates=
     window = record.t >= onset
     t_end = float(record.t[-1] - t0)
 
-    def misfit(fault):
+    def left(fault):
         rec = faults.run(nominal, fault, command, load, t_end, dt, every, noise=0.0)
-        return float(np.sum((record.XJ - rec.XJ)[window] ** 2))
+        return (record.XJ - rec.XJ)[window]
 
-    base = misfit(None)
+    def misfit(fault):
+        return float(np.sum(left(fault) ** 2))
+
+    unfaulted = left(None)
+    base = float(np.sum(unfaulted**2))
+    candidates = candidates or faults.faults_for(nominal.MODEL)
     scores = {}
-    for name, fault in (candidates or faults.faults_for(nominal.MODEL)).items():
+    for name, fault in candidates.items():
         if name == "sensor_noise":
             continue
         # The model runs on the record's time from its first sample: onsets shift by t0.
@@ -410,7 +425,27 @@ def isolate(record, nominal, alarm_time, sigma, dt=1e-5, lead=0.005, candidates=
         group = [n for n in scores if scores[n][1] >= scores[best][1] - AMBIGUOUS]
         return "|".join(sorted(group)), scores
     rms = math.sqrt(base / max(int(window.sum()), 1))
-    return ("sensor_noise" if rms > 2.0 * sigma else None), scores
+    if rms <= 2.0 * sigma:
+        return None, scores
+    if white_share(unfaulted) >= WHITE:
+        return "sensor_noise", scores
+    hidden = sorted(n for n in candidates if n in UNREPLAYABLE)
+    return ("|".join(hidden) or None), scores
+
+
+def white_share(residual):
+    """The share of a residual's power that is white: the (robust, MAD-based) variance
+    of its sample-to-sample difference over 2, against its mean square. White noise
+    gives 1; a motion within a servo loop's band, whose samples hardly differ from
+    the last, about 0 (a sine of f Hz sampled every dt: 4.4 sin^2(pi f dt), the MAD
+    reading a sine's spread 1.48 times its rms; f dt small)."""
+    r = np.asarray(residual, dtype=float)
+    power = float(np.mean(r**2))
+    if r.size < 3 or power == 0.0:
+        return 0.0
+    d = np.diff(r)
+    spread = 1.4826 * float(np.median(np.abs(d - np.median(d))))
+    return spread**2 / 2.0 / power
 
 
 def _jam_onsets(onset, alarm_time, t0):
