@@ -7,7 +7,6 @@ import pytest
 from servotwin import ParameterError
 from servotwin.calibrate import Calibration, calibrate
 from servotwin.cli import main
-
 from test_calibrate import AILERON, cal, nominal  # noqa: F401 (fixtures)
 
 

@@ -10,7 +10,6 @@ import pytest
 from servotwin import ParameterError
 from servotwin.cli import main
 from servotwin.health import Threshold, prognose
-
 from test_health import K0, _table
 
 

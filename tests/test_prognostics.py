@@ -56,8 +56,8 @@ def test_a_calibration_without_the_equivalent_s_misfit_is_refused():
     from servotwin import ParameterError
     from servotwin.calibrate import Calibration
 
-    cal = Calibration(model="ehsa", dt=1e-3, msd=dict(M=200.0, Kass=0.0, Krel=5e7, Crel=0.0,
-                                                      Cass=3.2e5),
+    msd = {"M": 200.0, "Kass": 0.0, "Krel": 5e7, "Crel": 0.0, "Cass": 3.2e5}
+    cal = Calibration(model="ehsa", dt=1e-3, msd=msd,
                       sigma=1e-6, bound0=0.0, bound_v=0.0, bound_j=0.0, decay_time=0.01,
                       margin=1.5, false_alarm_rate=1e-4, k=1.0, rate_limit=1.0,
                       records={"rms_residual": [1e-6]})

@@ -322,7 +322,6 @@ def _flag_wording(call, *args):
 def cmd_health(args):
     from . import records
     from .cli_common import load_params
-
     from .monitor import apparent
 
     threshold = _flag_wording(Threshold.parse, args.threshold)
