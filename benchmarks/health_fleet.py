@@ -14,6 +14,13 @@ loss reaches 20 %, at flight 1 + 0.2 / LOSS_PER_FLIGHT = 41. The script calibrat
 monitor on 10 nominal records (`monitor calibrate`), then runs `servotwin health` on
 the first third, the first two thirds and the whole history, and prints the predicted
 crossing with its 95 % interval against the truth.
+
+    python benchmarks/health_fleet.py ACTUATOR --cause
+
+prints instead where an identification bias comes from: Krel identified (fit_msd, 3
+records each) at losses of 0, 15 and 30 %, relative to the nominal one, on the actuator
+as it is and with one of its features taken out (the linear valve law for the orifice
+law, an incompressible column), against the formula's 1, 0.85, 0.70.
 """
 
 import argparse
@@ -26,6 +33,8 @@ from monitor_real import params_text
 
 from servotwin import EHSA, evaluate, faults
 from servotwin.cli import main as cli
+from servotwin.equivalence import equivalent
+from servotwin.identify import fit_msd
 
 FLIGHTS = 60
 LOSS_PER_FLIGHT = 0.005
@@ -37,7 +46,11 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("actuator", nargs="?", default="aileron")
     ap.add_argument("--out", default="health-fleet")
+    ap.add_argument("--cause", action="store_true",
+                    help="the identified Krel's fall with and without the valve's features")
     args = ap.parse_args()
+    if args.cause:
+        return cause(args.actuator)
     os.makedirs(os.path.join(args.out, "flights"), exist_ok=True)
     params = os.path.join(args.out, "params.toml")
     with open(params, "w") as fh:
@@ -78,6 +91,33 @@ def main():
     print("| history used | predicted crossing (flight) | 95 % interval | truth | covered "
           "| trend | scale error b |\n|---|---|---|---|---|---|---|")
     print("\n".join(rows))
+
+
+def cause(name):
+    from monitor_real import actuator
+
+    p = actuator(name)
+    variants = {"as built": p, "linear valve law": p.replace(valve_law="linear"),
+                "incompressible": p.replace(compressible=False)}
+    print(f"{name}: load average {os.getloadavg()}")
+    print("| variant | identified / formula Krel at nominal | identified Krel at 0, 15, 30 % "
+          "loss (of its nominal) |\n|---|---|---|")
+    for label, q in variants.items():
+        size = evaluate.sizing(q)
+        wear = faults.sized_for(q)["valve_gain"]
+        means = []
+        for loss in (0.0, 0.15, 0.3):
+            values = []
+            for s in range(3):
+                command = evaluate.random_command(np.random.default_rng(20_000 + s),
+                                                  size.t_nominal, size)
+                rec = faults.run(q, wear.at(severity=loss, onset=0.0, law="step")
+                                 if loss else None, command, t_end=size.t_nominal,
+                                 noise=evaluate.NOISE, seed=30_000 + s)
+                values.append(fit_msd(rec, prior=q).values["Krel"])
+            means.append(float(np.mean(values)))
+        print(f"| {label} | {means[0] / equivalent(q).msd.Krel:.4f} | "
+              + ", ".join(f"{m / means[0]:.4f}" for m in means) + " |")
 
 
 if __name__ == "__main__":
