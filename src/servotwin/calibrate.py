@@ -32,6 +32,12 @@ says are nominal:
 5. the threshold and CUSUM levels for the stated false-alarm rate (Monitor.tune), which
    then act on the residual beyond the bound, in units of sigma.
 
+The file also keeps, for the prognosis: with a parameter file, that file's equivalent
+(`[formula]`: `health` sets the identified coefficients against it to bound the
+identification's scale error), and per record the misfit of the bare fitted equivalent
+(`rms_equivalent`, before the model-error filter; `rms_residual` is after it), which a
+state estimator running the bare equivalent (prognostics.krel_filter) must be told.
+
 Records are refused, with the reason, when they cannot calibrate: too short, no
 excitation (the command hardly moves), a limit reached (end stop, current or voltage,
 spool or rate: outside the equivalent's region), or a fault already present (a record's
