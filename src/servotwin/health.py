@@ -22,8 +22,10 @@ formula is known (a calibration made with --params, or the parameter file itself
 that nominal discrepancy b = |identified / formula - 1| is taken as the 95 % bound of
 the identification's scale error on changes: each draw's threshold, in identified
 terms, is the baseline plus (threshold - baseline) (1 + e), e ~ N(0, (b / 1.96)^2)
-(for an absolute threshold, the threshold times (1 + e)). Without the formula the
-interval holds the trend's uncertainty only, and says so.
+(for an absolute threshold, the threshold times (1 + e)). With the parameter file
+alone the baseline is the first flights' mean, so wear they already show counts in b
+too: an interval on the safe side. Without the formula the interval holds the trend's
+uncertainty only, and says so.
 
 The axis is the flight number (file order) or a column of the records (`order`: its
 first value in each record, e.g. flight hours); the remaining life is given in it.
