@@ -27,21 +27,25 @@ def cmd_health(args):
     from ..base import records
     from ..base.files import check_folder
     from ..monitoring.health import Threshold, markdown, prognose, track, write
+    from ..monitoring.monitor import apparent
 
-    threshold = Threshold.parse(args.threshold)
+    threshold = Threshold.parse(args.threshold)  # its error names --threshold (main)
     check_folder(args.out)
-    baseline = None
+    baseline = formula = None
     if args.calibration:
         from ..monitoring.calibrate import Calibration
 
         cal = Calibration.read(args.calibration)
         prior = cal.prior()
         baseline = cal.msd[threshold.name]
+        formula = cal.formula.get(threshold.name)
     else:
         prior = load_params(args)
+        if args.model != "msd" and (args.params or args.set):
+            formula = getattr(apparent(prior), threshold.name)
     recs = [records.read(p) for p in args.records]
     table = track(recs, prior, args.order)
-    prognosis = prognose(table, threshold, baseline)
+    prognosis = prognose(table, threshold, baseline, formula=formula)
     write(table, prognosis, args.out)
     print(markdown(table, prognosis), end="")
     print(f"wrote table.csv, table.md, summary.json and trend.png to {args.out}")
