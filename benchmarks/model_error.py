@@ -26,7 +26,7 @@ def main():
         cal = calibrate(evaluate.nominal_runs(p, 10, None, evaluate.CALIBRATION_SEED), p)
         held = evaluate.nominal_runs(p, 10, None, 1)
         bare = Monitor.for_model(p, cal.dt, msd=MSD(**cal.msd))
-        for label, mon in (("fitted equivalent", bare), ("calibrated", cal.monitor())):
+        for label, mon in (("fitted equivalent", bare), ("calibrated", Monitor.from_calibration(cal))):
             r = np.concatenate([mon.fresh().replay(h.ComC, h.XJ, h.FR)[0] for h in held])
             print(f"| {name} | {label} | {np.sqrt(np.mean(r**2)) * 1e6:.2f} | "
                   f"{np.abs(r).max() * 1e6:.1f} |")

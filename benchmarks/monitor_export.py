@@ -158,7 +158,7 @@ def main():
     for label, p in actuators().items():
         y, z, f = record(p, args.samples)
         monitors = {"bare equivalent": st.Monitor.for_model(p, 1e-4, 3e-6),
-                    "calibrated": calibration_for(p).monitor(1e-4)}
+                    "calibrated": st.Monitor.from_calibration(calibration_for(p), 1e-4)}
         for kind, mon in monitors.items():
             row = measure(label, kind, mon, y, z, f, args.cc, args.repeat)
             rows.append(row)

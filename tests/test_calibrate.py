@@ -37,7 +37,7 @@ def cal(nominal):
 
 
 def test_held_out_nominal_records_raise_no_alarm(cal, held_out):
-    assert evaluate.false_alarms(cal.monitor(), held_out) == 0
+    assert evaluate.false_alarms(Monitor.from_calibration(cal), held_out) == 0
     # The bare equivalent, thresholds from the transducer noise alone, cannot hold:
     bare = Monitor.for_model(AILERON, held_out[0].dt, sigma=1e-6)
     assert evaluate.false_alarms(bare, held_out) >= len(held_out) // 2
@@ -48,7 +48,7 @@ def test_the_noise_is_the_transducer_noise(cal):
 
 
 def test_a_bias_and_a_gain_loss_are_still_found(cal):
-    mon = cal.monitor()
+    mon = Monitor.from_calibration(cal)
     for name in ("sensor_bias", "valve_gain"):
         fault = faults.sized_for(AILERON)[name].at(onset=SIZE.onset)
         command = evaluate.random_command(np.random.default_rng(5), SIZE.t_fault, SIZE)
@@ -63,7 +63,7 @@ def test_the_file_round_trips(cal, tmp_path):
     text = path.read_text()
     assert "apparent mass" in text and "# m, transducer noise rms" in text
     again = Monitor.from_calibration(path)
-    assert again.state() == cal.monitor().state()
+    assert again.state() == Monitor.from_calibration(cal).state()
     assert Calibration.read(path) == cal
 
 
@@ -141,7 +141,7 @@ def test_a_calibration_is_for_its_sample_rate(cal):
     from servotwin import ParameterError
 
     with pytest.raises(ParameterError, match="sampled every"):
-        cal.monitor(2 * cal.dt)
+        Monitor.from_calibration(cal, 2 * cal.dt)
 
 
 def test_where_the_equivalent_is_exact_the_bound_forgives_no_noise():
@@ -167,3 +167,13 @@ def test_where_the_equivalent_is_exact_the_bound_forgives_no_noise():
     bounds = [cal.margin * (cal.bound0 + cal.bound_v * ev + cal.bound_j * ej)
               for ev, ej in (activity(rec.ComC, rec.dt, cal.decay_time) for rec in records)]
     assert np.mean(np.concatenate(bounds)) < 0.3 * cal.sigma
+
+
+def test_a_calibrations_monitor_is_the_one_its_file_describes(cal, tmp_path):
+    from servotwin.monitoring.calibration import CalibrationFile
+
+    path = tmp_path / "monitor.toml"
+    cal.write(path)
+    from_file = Monitor.from_calibration(path)
+    assert cal.monitor().state() == from_file.state()
+    assert Monitor.from_calibration(CalibrationFile.read(path)).state() == from_file.state()

@@ -11,6 +11,7 @@ from servotwin import EMA, faults
 from servotwin.monitoring import evaluate
 from servotwin.monitoring.evaluate import DT, EVERY, NOISE, _until, detect, random_command
 from servotwin.monitoring.identify import WHITE, isolate, white_share
+from servotwin.monitoring.monitor import Monitor
 
 DT_REC = 1e-4
 
@@ -37,7 +38,7 @@ def harness():
     p = EMA.default()
     size = evaluate.sizing(p)
     cal = evaluate.calibration_for(p, size=size)
-    return p, size, cal.monitor(DT * EVERY), max(cal.records["rms_residual"])
+    return p, size, Monitor.from_calibration(cal, DT * EVERY), max(cal.records["rms_residual"])
 
 
 @pytest.mark.parametrize("name", ["backlash", "sensor_noise"])

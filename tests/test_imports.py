@@ -18,15 +18,6 @@ from servotwin._moved import MOVED
 
 PACKAGE = Path(servotwin.__file__).parent
 
-# The one cycle still closed by a deferred import: Monitor.from_calibration reads the
-# calibration file with servotwin.monitoring.calibrate, which builds on the monitor. It goes when
-# the calibration's reading moves below the monitor (or callers take the monitor from
-# calibrate). The test fails on any other cycle, and on an entry here that no longer
-# closes one.
-PENDING = {
-    ("servotwin.monitoring.monitor", "servotwin.monitoring.calibrate"),
-}
-
 # The stages, bottom up: a module imports from its own stage or those below, never above.
 LAYERS = [
     ("servotwin.errors", "servotwin._moved"),
@@ -162,14 +153,8 @@ def test_the_command_line_imports_its_shared_helpers_from_below():
     assert not {n for n in edges["servotwin.cli.common"] if n.startswith("servotwin.cli")}
 
 
-def test_the_import_graph_has_no_cycle_beyond_the_pending_ones():
-    edges = graph()
-    for edge in PENDING:
-        assert edge[1] in edges[edge[0]], f"{edge} no longer imported: drop it from PENDING"
-    cut = {name: deps - {b for a, b in PENDING if a == name} for name, deps in edges.items()}
-    assert cycles(cut) == []
-    for a, b in PENDING:  # each pending edge still closes a cycle, or it would not be here
-        assert any({a, b} <= c for c in cycles(edges)), f"{a} -> {b} closes no cycle"
+def test_the_import_graph_has_no_cycle():
+    assert cycles(graph()) == []
 
 
 @pytest.mark.parametrize("name", PUBLIC)

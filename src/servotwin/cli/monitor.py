@@ -130,7 +130,7 @@ def _monitor(args, dt):
     # The detector's settings are checked at once, before any calibration run.
     bare = Monitor.for_model(params, dt, args.sigma or 1.5e-6, args.false_alarm_rate)
     if args.sigma is None and args.model != "msd":
-        return calibration_for(params, args.false_alarm_rate).monitor(dt)
+        return Monitor.from_calibration(calibration_for(params, args.false_alarm_rate), dt)
     return bare
 
 
@@ -311,11 +311,12 @@ class _StreamState:
         self.pending, self.bad, self.skipped = [], [], 0
         self.first_alarm_t = None  # [s] on the stream's own clock, as a record's t
         if args.calibration:
-            from ..monitoring.calibrate import Calibration
+            from ..monitoring.calibration import CalibrationFile
+            from ..monitoring.monitor import Monitor
 
-            self.calibration = Calibration.read(args.calibration)
+            self.calibration = CalibrationFile.read(args.calibration)
             self.dt = self.calibration.dt
-            self.mon = self.calibration.monitor()
+            self.mon = Monitor.from_calibration(self.calibration)
 
     def check_time(self, t, name, number):
         if self.t_prev is None:

@@ -33,6 +33,7 @@ from ..equivalence.derive import crossover, equivalent, linear_step, rate_limit
 from ..models.signals import Ramp, Sine, Sum
 from . import faults
 from .identify import isolate
+from .monitor import Monitor
 
 DT = 1e-5  # [s] full-model step
 EVERY = 10  # full-model steps per recorded sample: the monitor runs at 10 kHz
@@ -136,7 +137,8 @@ def calibration_for(params, false_alarm_rate=1e-4, runs=CALIBRATION_RUNS, t_end=
 def calibrated_monitor(params, false_alarm_rate=1e-4, runs=CALIBRATION_RUNS, t_end=None,
                        loaded=False):
     """A monitor on `params` calibrated on `runs` nominal runs."""
-    return calibration_for(params, false_alarm_rate, runs, t_end, loaded).monitor(DT * EVERY)
+    return Monitor.from_calibration(
+        calibration_for(params, false_alarm_rate, runs, t_end, loaded), DT * EVERY)
 
 
 @dataclass
@@ -219,7 +221,7 @@ def evaluate(params, nominal=100, seed=0, names=None, trials=1, with_isolation=T
     size: another Sizing (e.g. PAPER, the harness the paper's servo had)."""
     size = size or sizing(params)
     cal = calibration or calibration_for(params, loaded=loaded, size=size)
-    mon = cal.monitor(DT * EVERY)
+    mon = Monitor.from_calibration(cal, DT * EVERY)
     records = nominal_runs(params, nominal, size.t_nominal, seed, loaded=loaded, size=size)
     alarms = false_alarms(mon, records)
     catalogue = faults.sized_for(params)

@@ -30,9 +30,9 @@ import scipy.stats
 from ..errors import ParameterError
 from ..models import signals
 from ..params import MSD
+from ..params.msd import COEFFICIENTS
 from ..simulation.simulate import FULL_MODELS, inputs
 
-COEFFICIENTS = ("M", "Kass", "Krel", "Crel", "Cass")
 # Residuals go to the optimiser in micrometres, so that its tolerances (on the cost and
 # its gradient) mean the same thing whatever the record's amplitude.
 UM = 1e-6

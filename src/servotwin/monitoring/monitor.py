@@ -62,6 +62,7 @@ from ..equivalence.derive import equivalent, rate_limit
 from ..errors import ParameterError
 from ..models.core import address, check_fields, lib
 from ..models.msd import discretise, matrices
+from .calibration import LAGUERRE, CalibrationFile
 
 # Detector flags, as bits of the integer update() returns.
 THRESHOLD, CUSUM_HIGH, CUSUM_LOW = 1, 2, 4
@@ -69,11 +70,10 @@ FLAGS = {THRESHOLD: "threshold", CUSUM_HIGH: "cusum_high", CUSUM_LOW: "cusum_low
 INVALID = 8  # a sample refused (not finite): the stream's flag for a row it skipped
 
 # Layout of the monitor's one float array: constants, then the running state.
-# The calibrated model-error filter (servotwin.monitoring.calibrate): LAGUERRE functions of the
+# The calibrated model-error filter (monitoring.calibrate): LAGUERRE (calibration) functions of the
 # command rate at each of two poles, pole_a0 and pole_a1 (per sample: a = exp(-p dt)),
 # weighted by w0..; bound0 [m], bound_v, bound_j [s] and decay (per sample) bound what
 # the filter leaves. All 0 for a monitor on the bare equivalent.
-LAGUERRE = 6
 _W = tuple(f"w{j}" for j in range(2 * LAGUERRE))
 _L = tuple(f"l{j}" for j in range(2 * LAGUERRE))
 _CONST = ("a00", "a01", "a10", "a11", "px0", "px1", "qx0", "qx1", "pv0", "pv1", "qv0", "qv1",
@@ -228,13 +228,23 @@ class Monitor:
 
     @classmethod
     def from_calibration(cls, calibration, dt=None):
-        """The monitor a calibration describes (a servotwin.monitoring.calibrate.Calibration or
-        the path of its TOML file), sampled every `dt` [s] (default: the records')."""
-        from .calibrate import Calibration
-
-        if not isinstance(calibration, Calibration):
-            calibration = Calibration.read(calibration)
-        return calibration.monitor(dt)
+        """The monitor a calibration describes (as calibrate returns it, or the path of
+        its TOML file), sampled every `dt` [s] (default: the records')."""
+        cal = calibration if isinstance(calibration, CalibrationFile) else \
+            CalibrationFile.read(calibration)
+        dt = cal.dt if dt is None else dt
+        if abs(dt - cal.dt) > 1e-6 * cal.dt:
+            # The model-error filter and the thresholds are per sample of the records.
+            raise ParameterError(f"the calibration was made on records sampled every "
+                                 f"{cal.dt:g} s, not {dt:g} s: calibrate on records of "
+                                 "this rate")
+        mon = cls.for_model(cal.prior(), dt, sigma=cal.sigma,
+                            false_alarm_rate=cal.false_alarm_rate, k=cal.k)
+        mon.set_bound(cal.bound0 * cal.margin, cal.bound_v * cal.margin,
+                      cal.bound_j * cal.margin, cal.decay_time, cal.rate_limit)
+        if any(cal.poles):
+            mon.set_model_error(cal.poles, cal.weights)
+        return mon
 
     def set_model_error(self, poles, weights):
         """Subtract the model error sum w_j phi_j from the residual, phi the Laguerre

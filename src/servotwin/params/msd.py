@@ -9,6 +9,9 @@ from dataclasses import dataclass
 
 from .base import ParamSet, param
 
+# The coefficients of the equivalent, in the order identify and calibration list them.
+COEFFICIENTS = ("M", "Kass", "Krel", "Crel", "Cass")
+
 
 @dataclass(frozen=True, repr=False)
 class MSD(ParamSet):

@@ -27,12 +27,12 @@ from ..models import msd as msd_model
 from ..params import EHSA, EMA, MSD, slips
 from ..params.base import ParamSet, _shortest
 from ..params.effect import inactive, refuse_inactive
+from ..params.msd import COEFFICIENTS
 from . import stepsize
 from .simulate import DEFAULT_DT, every_of, fastest_modes, grid, inputs, sized
 
 KEEPS = ("trajectory", "final", "metrics")
 GUARDED_RUNS = 64  # above this many runs the step-size guard checks the extreme ones only
-MSD_COEFFICIENTS = ("M", "Kass", "Krel", "Crel", "Cass")
 # The full models: parameter set type -> (single-run kernel module, batch kernel code)
 FULL_MODELS = {EHSA: (ehsa, full_batch.EHSA), EMA: (ema, full_batch.EMA)}
 
@@ -316,7 +316,7 @@ def _describe(sigs):
 # kernels -----------------------------------------------------------------------------
 def _msd(P, dt, u_right, u_left, stride, parallel, keep):
     runs = P.shape[0]
-    cols = [MSD.names().index(name) for name in MSD_COEFFICIENTS]
+    cols = [MSD.names().index(name) for name in COEFFICIENTS]
     G = msd_batch.coefficients(*(P[:, j] for j in cols), dt, parallel)
     samples = (u_right.shape[1] - 1) // stride + 1 if stride else 0
     traj = np.empty((runs, samples, 2))
@@ -369,7 +369,7 @@ def equivalent_coefficients(base, P):
     out = np.empty((5, len(unique)))
     for u, values in enumerate(unique):
         msd = rule(types.SimpleNamespace(**row(values)))[0]
-        out[:, u] = [getattr(msd, name) for name in MSD_COEFFICIENTS]
+        out[:, u] = [getattr(msd, name) for name in COEFFICIENTS]
     return tuple(np.ascontiguousarray(c[which.ravel()]) for c in out)
 
 
