@@ -76,8 +76,9 @@ def test_ehsa_metrics_are_the_comparison_with_the_equivalent():
         xj = cmp.full.position
         assert ds.final.values[r] == xj[-1]
         assert ds.peak.values[r] == xj[np.argmax(np.abs(xj))]
-        assert ds.max_diff.values[r] == pytest.approx(np.max(np.abs(cmp.difference)), rel=1e-9)
-        assert ds.max_rel_diff.values[r] == pytest.approx(cmp.max_rel_diff, rel=1e-9)
+        # the equivalent beside each run steps as st.simulate steps the MSD alone
+        assert ds.max_diff.values[r] == np.max(np.abs(cmp.difference))
+        assert ds.max_rel_diff.values[r] == cmp.max_rel_diff
 
 
 def test_final_keeps_the_last_sample():
@@ -97,11 +98,30 @@ def test_one_command_per_run():
     cmds = ["step:0.9mm", "ramp:0.1", "sine:1mm,50Hz"]
     ds = simulate_batch([base] * 3, command=cmds, t_end=T_END)
     for r, c in enumerate(cmds):
-        np.testing.assert_allclose(ds.x.values[r], st.simulate(base, c, t_end=T_END)["x"],
-                                   rtol=0, atol=1e-12 * np.max(np.abs(ds.x.values[r])))
+        np.testing.assert_array_equal(ds.x.values[r], st.simulate(base, c, t_end=T_END)["x"])
     e = st.EHSA.default()
     de = simulate_batch([e, e], command=cmds[:2], t_end=T_END, keep="final")
     assert de.XJ.values[1] == st.simulate(e, cmds[1], t_end=T_END)["XJ"][-1]
+
+
+@pytest.mark.parametrize("command, load", [
+    ("step:0.9mm", None), ("step:-0.9mm@0.003", "step:1kN@0.005"),
+    ("ramp:0.1", "ramp:-1e5"), ("sine:1mm,50Hz", "step:-2kN"),
+    ("step:0.5mm+sine:0.1mm,30Hz", "sine:2kN,40Hz")])
+def test_msd_batch_runs_are_the_single_runs(command, load):
+    # One step in both (core/msd.h st_msd_advance, the batch's vector lanes included):
+    # over- and underdamped, a kick through Crel, damping to ground, both directions.
+    sets = [st.MSD(), st.MSD(Kass=2e8, Krel=5e8), st.MSD(Krel=2e8, Crel=3e4),
+            st.MSD(Krel=5e7, Crel=4e4, Cass=1e5)]
+    ds = simulate_batch(sets, command=command, load=load, t_end=T_END, every=3)
+    ends = simulate_batch(sets, command=command, load=load, t_end=T_END, keep="metrics")
+    for r, p in enumerate(sets):
+        one = st.simulate(p, command, load, T_END, every=3)
+        for name in ("x", "v", "y", "F"):
+            np.testing.assert_array_equal(ds[name].values[r], one[name])
+        whole = st.simulate(p, command, load, T_END)["x"]
+        assert ends.final.values[r] == whole[-1]
+        assert ends.peak.values[r] == whole[np.argmax(np.abs(whole))]
 
 
 def test_serial_kernel_gives_what_the_parallel_one_gives():
@@ -138,7 +158,7 @@ def test_compiled_discretisation_is_scipys(m, kass, krel, crel, cass, dt):
     for got, want in ((G[:4], e[:2, :2].ravel()), (G[4:10], b0.ravel()), (G[10:16], b1.ravel())):
         # Both are scaling-and-squaring approximations: up to ~2^s eps apart.
         np.testing.assert_allclose(got, want, rtol=1e-10, atol=1e-13 * np.max(np.abs(want)))
-    # The single run's 8 x 8 first-order hold goes through the same compiled expm.
+    # The 8 x 8 first-order hold (the monitor's and the FMU's) goes through the same expm.
     ad, b0, b1 = msd.discretise(a, b, dt)
     full = np.zeros((8, 8))
     full[:2, :2], full[:2, 2:5], full[2:5, 5:] = a * dt, b * dt, np.eye(3)
@@ -179,8 +199,9 @@ def test_ema_metrics_are_the_comparison_with_the_equivalent():
     for r, gap in enumerate(gaps):
         cmp = compare(base.replace(GAP=gap), STEP, t_end=T_END)
         assert ds.final.values[r] == cmp.full.position[-1]
-        assert ds.max_diff.values[r] == pytest.approx(np.max(np.abs(cmp.difference)), rel=1e-9)
-        assert ds.max_rel_diff.values[r] == pytest.approx(cmp.max_rel_diff, rel=1e-9)
+        # the equivalent beside each run steps as st.simulate steps the MSD alone
+        assert ds.max_diff.values[r] == np.max(np.abs(cmp.difference))
+        assert ds.max_rel_diff.values[r] == cmp.max_rel_diff
     assert ds.limit_current.values[-1] > 0 and ds.limit_current.values[0] == 0
 
 

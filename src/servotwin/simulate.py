@@ -123,33 +123,36 @@ def simulate(params, command=None, load=None, t_end=DEFAULT_T_END, dt=DEFAULT_DT
     channels = len(msd_model.CHANNELS if module is None else module.CHANNELS)
     check_memory(n, every, channels, f"t_end/dt = {n} steps keeping every {every}")
     if module is None:
-        return check_finite(_msd(params, command, load, n, dt, every, x0))
+        result, finite = _msd(params, command, load, n, dt, every, x0)
+        return result if finite else check_finite(result)
     t = np.arange(n + 1) * dt
     u_right, u_mid, u_left = inputs(command, load, t)
     return check_finite(_full(module, params, t, dt, u_right, u_mid, u_left, every, x0))
 
 
 def _msd(p, command, load, n, dt, every, x0):
-    """The exact stepping, the signals sampled inside the core (no midpoints needed);
-    a signal the core does not know is sampled here."""
+    """(Result, whether the core saw every value finite) of the exact stepping, the
+    signals sampled inside the core (no midpoints needed); a signal the core does not
+    know is sampled here, and its run is not yet judged finite."""
     if isinstance(x0, str) and x0 == "trim":
         zero = np.zeros(1)
         x0 = initial.msd_trim(p, float(command.value(zero, True)[0]),
                               -float(load.value(zero)[0]))
     else:
         x0 = initial.from_names(p, initial.MSD_STATES, {} if x0 is None else x0)
-    channels = msd_model.simulate(p, dt, n, every, command, load, x0)
-    if channels is None:
+    done = msd_model.simulate(p, dt, n, every, command, load, x0)
+    if done is None:
         t = np.arange(n + 1) * dt
         u_right, u_left = _stack(command, load, t, False), _stack(command, load, t, True)
-        u_right[:, 2] *= -1.0  # (y, dy, F) from (ComC, dComC, FR), in place: no copies
-        u_left[:, 2] *= -1.0
         state = msd_model.run(p, dt, u_right, u_left, x0)
         keep = slice(None, None, every)
-        channels = {"t": t[keep], "y": u_right[keep, 0], "F": u_right[keep, 2],
-                    "x": state[keep, 0], "v": state[keep, 1]}
-    units = {name: unit for name, unit, _ in msd_model.CHANNELS}
-    return Result("msd", p, channels.pop("t"), channels, units)
+        done = {"t": t[keep], "y": u_right[keep, 0], "F": -u_right[keep, 2],
+                "x": state[keep, 0], "v": state[keep, 1]}, False
+    channels, finite = done
+    return Result("msd", p, channels.pop("t"), channels, dict(_MSD_UNITS)), finite
+
+
+_MSD_UNITS = {name: unit for name, unit, _ in msd_model.CHANNELS}
 
 
 def _full(module, p, t, dt, u_right, u_mid, u_left, every, x0):

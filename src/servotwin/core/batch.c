@@ -9,6 +9,7 @@
 #include "ema.h"
 #include "expm.h"
 #include "full_batch.h"
+#include "msd.h"
 
 #define ST_MAX_THREADS 256
 
@@ -56,33 +57,11 @@ typedef struct {
     long runs;
 } coef_job;
 
-/* Every column of B is the velocity row e2 times (Krel, Crel, 1)/M, so one 4x4
- * exponential per run, [[A dt, e2 dt, 0], [0, 0, 1], [0, 0, 0]], gives Ad and the
- * first-order-hold responses G0, G1 to e2; B0 = G0 (Krel, Crel, -1)/M, likewise B1. */
 static void coefficients_of(long r, void *arg)
 {
     const coef_job *c = arg;
-    double M = c->M[r], dt = c->dt, block[16] = {0.0}, e[16];
-    long runs = c->runs;
-    double *G = c->G;
-    block[1] = dt;
-    block[4] = -(c->Kass[r] + c->Krel[r]) / M * dt;
-    block[5] = -(c->Cass[r] + c->Crel[r]) / M * dt;
-    block[6] = dt;
-    block[11] = 1.0;
-    st_expm(4, block, e);
-    G[0 * runs + r] = e[0];
-    G[1 * runs + r] = e[1];
-    G[2 * runs + r] = e[4];
-    G[3 * runs + r] = e[5];
-    double gains[3] = {c->Krel[r] / M, c->Crel[r] / M, -1.0 / M};
-    for (int j = 0; j < 3; j++)
-        for (int row = 0; row < 2; row++) {
-            double g1 = e[4 * row + 3];
-            G[(4 + 3 * row + j) * runs + r] = (e[4 * row + 2] - g1) * gains[j];
-            G[(10 + 3 * row + j) * runs + r] = g1 * gains[j];
-        }
-    G[16 * runs + r] = c->Crel[r] / M;
+    st_msd_coefficients_of(c->M[r], c->Kass[r], c->Krel[r], c->Crel[r], c->Cass[r], c->dt,
+                           c->G + r, c->runs);
 }
 
 void st_msd_coefficients(long runs, const double *M, const double *Kass, const double *Krel,
@@ -150,15 +129,10 @@ ST_WIDEST static void block(const msd_job *j, long lo, long hi, const double *ur
         if (k == n)
             break;
         double r0 = ur[3 * k], r1 = ur[3 * k + 1], r2 = ur[3 * k + 2];
-        double l0 = ul[3 * k + 3], l1 = ul[3 * k + 4], l2 = ul[3 * k + 5];
-        double jump = ur[3 * k + 3] - l0;
-        for (long i = 0; i < m; i++) {
-            double xi = x[i], vi = v[i];
-            x[i] = g[0][i] * xi + g[1][i] * vi + g[4][i] * r0 + g[5][i] * r1 + g[6][i] * r2
-                   + g[10][i] * l0 + g[11][i] * l1 + g[12][i] * l2;
-            v[i] = g[2][i] * xi + g[3][i] * vi + g[7][i] * r0 + g[8][i] * r1 + g[9][i] * r2
-                   + g[13][i] * l0 + g[14][i] * l1 + g[15][i] * l2 + g[16][i] * jump;
-        }
+        double r[3] = {r0, r1, r2}, l[3] = {ul[3 * k + 3], ul[3 * k + 4], ul[3 * k + 5]};
+        double jump = ur[3 * k + 3] - l[0];
+        for (long i = 0; i < m; i++)
+            st_msd_advance(&g[0][i], ST_BLOCK, &x[i], &v[i], r, l, jump);
     }
     for (long i = 0; i < m; i++) {
         long r = lo + i;

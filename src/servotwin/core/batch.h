@@ -17,7 +17,8 @@
 #ifndef SERVOTWIN_BATCH_H
 #define SERVOTWIN_BATCH_H
 
-#define ST_COEFS 17
+#include "msd.h" /* ST_COEFS, the coefficients of one run */
+
 #define ST_MSD_METRICS 4
 #define ST_FULL_METRICS 6
 #define ST_BLOCK 256 /* MSD runs per block: 17 coefficients, 2 states, 4 extremes in L1 */

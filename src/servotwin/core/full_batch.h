@@ -9,6 +9,7 @@
 
 #include "batch.h"
 #include "components.h"
+#include "msd.h"
 
 /* The equivalent's state (x, v) and the tracked extremes of XJ and of the difference. */
 typedef struct {
@@ -16,21 +17,6 @@ typedef struct {
     double top, bottom, peak, diff, scale;
     long at;
 } st_equivalent;
-
-/* One exact step of the MSD of coefficients g[j * stride] from (x, v): the inputs r at
- * the step's start, l at its end, `jump` the wall's jump at the new sample. */
-static inline void st_msd_advance(const double *g, long stride, double *x, double *v,
-                                  const double *r, const double *l, double jump)
-{
-    double xn = g[0] * *x + g[stride] * *v + g[4 * stride] * r[0] + g[5 * stride] * r[1]
-                + g[6 * stride] * r[2] + g[10 * stride] * l[0] + g[11 * stride] * l[1]
-                + g[12 * stride] * l[2];
-    double vn = g[2 * stride] * *x + g[3 * stride] * *v + g[7 * stride] * r[0]
-                + g[8 * stride] * r[1] + g[9 * stride] * r[2] + g[13 * stride] * l[0]
-                + g[14 * stride] * l[1] + g[15 * stride] * l[2] + g[16 * stride] * jump;
-    *x = xn;
-    *v = vn;
-}
 
 /* The equivalent at rest at XJ with the kick of a command that jumps at t = 0. */
 static inline void st_equivalent_start(st_equivalent *e, const double *g, long runs,

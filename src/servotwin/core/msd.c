@@ -68,58 +68,108 @@ void st_msd_run(const double *Ad_, const double *B0_, const double *B1_, double 
     }
 }
 
-#define ST_CHUNK 512 /* steps whose inputs are sampled at a time: 36 kB, in L1 or L2 */
-
-/* The signals are sampled a chunk of steps at a time into small arrays, then the chunk
- * is stepped as st_msd_run steps (the same numbers): the recurrence's loop stays as
- * tight as on inputs sampled beforehand. */
-void st_msd_simulate(const double *coef, double dt, long n, long every,
-                     const double *command, int command_parts, const double *load,
-                     int load_parts, const double *x0, double *restrict t,
-                     double *restrict y, double *restrict F, double *restrict x,
-                     double *restrict v)
+void st_msd_coefficients_of(double M, double Kass, double Krel, double Crel, double Cass,
+                            double dt, double *g, long stride)
 {
-    double M = coef[0], Kass = coef[1], Krel = coef[2], Crel = coef[3], Cass = coef[4];
-    double A[4] = {0.0, 1.0, -(Kass + Krel) / M, -(Cass + Crel) / M};
-    double B[6] = {0.0, 0.0, 0.0, Krel / M, Crel / M, 1.0 / M};
-    double Ad[4], B0[6], B1[6];
-    /* Command value and rate, load value, as right and left limits; the load's rate
-     * is not an input of the MSD. */
-    double yr[ST_CHUNK + 1], yl[ST_CHUNK + 1], dyr[ST_CHUNK + 1], dyl[ST_CHUNK + 1];
-    double fr[ST_CHUNK + 1], fl[ST_CHUNK + 1], unused[2][ST_CHUNK + 1];
-    double kick = Crel / M;
-    st_msd_discretise(A, B, dt, Ad, B0, B1);
-    st_signal_fill(command, command_parts, 0, 1, dt, yr, yl, dyr, dyl);
-    st_signal_fill(load, load_parts, 0, 1, dt, fr, fl, unused[0], unused[1]);
-    double xs = x0[0], vs = x0[1] + kick * (yr[0] - yl[0]);
+    double block[16] = {0.0}, e[16];
+    block[1] = dt;
+    block[4] = -(Kass + Krel) / M * dt;
+    block[5] = -(Cass + Crel) / M * dt;
+    block[6] = dt;
+    block[11] = 1.0;
+    st_expm(4, block, e);
+    g[0] = e[0];
+    g[stride] = e[1];
+    g[2 * stride] = e[4];
+    g[3 * stride] = e[5];
+    double gains[3] = {Krel / M, Crel / M, -1.0 / M};
+    for (int j = 0; j < 3; j++)
+        for (int row = 0; row < 2; row++) {
+            double g1 = e[4 * row + 3];
+            g[(4 + 3 * row + j) * stride] = (e[4 * row + 2] - g1) * gains[j];
+            g[(10 + 3 * row + j) * stride] = g1 * gains[j];
+        }
+    g[16 * stride] = Crel / M;
+}
+
+void st_msd_steps(const double *coef, double dt, long n, const double *u_right,
+                  const double *u_left, double x0, double v0, double *restrict out)
+{
+    double g[ST_COEFS];
+    st_msd_coefficients_of(coef[0], coef[1], coef[2], coef[3], coef[4], dt, g, 1);
+    double x = x0, v = v0 + g[16] * (u_right[0] - u_left[0]);
+    out[0] = x;
+    out[1] = v;
+    for (long k = 0; k < n; k++) {
+        const double *ul = u_left + 3 * (k + 1);
+        st_msd_advance(g, 1, &x, &v, u_right + 3 * k, ul, u_right[3 * (k + 1)] - ul[0]);
+        out[2 * (k + 1)] = x;
+        out[2 * (k + 1) + 1] = v;
+    }
+}
+
+#define ST_CHUNK 512 /* steps whose inputs are sampled at a time: 24 kB, in L1 */
+
+/* A signal's value (right, left limits) and rate (right, left) at steps k0 .. k0 + m - 1
+ * of a chunk, from index 1 of its arrays (index 0 keeps the chunk's first step's start). */
+typedef struct {
+    double vr[ST_CHUNK + 1], vl[ST_CHUNK + 1], rr[ST_CHUNK + 1], rl[ST_CHUNK + 1];
+} chunk;
+
+/* The signals are sampled a chunk of steps at a time (st_signal_fill, part by part over
+ * the times, vectorised), then the chunk is stepped: the recurrence's loop stays as
+ * tight as on inputs sampled beforehand. A zero signal (no parts) is filled once.
+ *
+ * Whether every value is finite needs no test per sample: x[k+1] and v[k+1] are sums of
+ * products of x[k], v[k] and the inputs of step k (the command's jump at k + 1
+ * included), and a NaN or an infinity in a product or a sum gives a NaN or an infinity
+ * (inf * 0 is NaN). So one value that is not finite, of a state or of an input a step
+ * reads, leaves the final state not finite; the load's right limit at the last sample is
+ * read by no step, and is tested apart. */
+int st_msd_simulate(const double *coef, double dt, long n, long every,
+                    const double *command, int command_parts, const double *load,
+                    int load_parts, double x0, double v0, double *restrict out)
+{
+    long rows = n / every + 1;
+    double *t = out, *y = out + rows, *F = out + 2 * rows, *x = out + 3 * rows;
+    double *v = out + 4 * rows;
+    double g[ST_COEFS];
+    st_msd_coefficients_of(coef[0], coef[1], coef[2], coef[3], coef[4], dt, g, 1);
+    chunk c, f;
+    st_signal_fill(command, command_parts, 0, 1, dt, c.vr, c.vl, c.rr, c.rl);
+    st_signal_fill(load, load_parts, 0, load_parts ? 1 : ST_CHUNK + 1, dt, f.vr, f.vl, f.rr,
+                   f.rl);
+    double xs = x0, vs = v0 + g[16] * (c.vr[0] - c.vl[0]);
     t[0] = 0.0;
-    y[0] = yr[0];
-    F[0] = -fr[0];
+    y[0] = c.vr[0];
+    F[0] = -f.vr[0];
     x[0] = xs;
     v[0] = vs;
     long row = 1, countdown = every;
     for (long k0 = 0; k0 < n; k0 += ST_CHUNK) {
         long m = n - k0 < ST_CHUNK ? n - k0 : ST_CHUNK;
-        st_signal_fill(command, command_parts, k0 + 1, m, dt, yr + 1, yl + 1, dyr + 1,
-                       dyl + 1);
-        st_signal_fill(load, load_parts, k0 + 1, m, dt, fr + 1, fl + 1, unused[0],
-                       unused[1]);
+        st_signal_fill(command, command_parts, k0 + 1, m, dt, c.vr + 1, c.vl + 1, c.rr + 1,
+                       c.rl + 1);
+        if (load_parts)
+            st_signal_fill(load, load_parts, k0 + 1, m, dt, f.vr + 1, f.vl + 1, f.rr + 1,
+                           f.rl + 1);
         for (long i = 0; i < m; i++) {
-            double ur[3] = {yr[i], dyr[i], -fr[i]};
-            double ul[3] = {yl[i + 1], dyl[i + 1], -fl[i + 1]};
-            advance(Ad, B0, B1, ur, ul, kick * (yr[i + 1] - ul[0]), &xs, &vs);
+            double r[3] = {c.vr[i], c.rr[i], f.vr[i]};
+            double l[3] = {c.vl[i + 1], c.rl[i + 1], f.vl[i + 1]};
+            st_msd_advance(g, 1, &xs, &vs, r, l, c.vr[i + 1] - l[0]);
             if (--countdown == 0) {
                 countdown = every;
                 t[row] = (double)(k0 + i + 1) * dt;
-                y[row] = yr[i + 1];
-                F[row] = -fr[i + 1];
+                y[row] = c.vr[i + 1];
+                F[row] = -f.vr[i + 1];
                 x[row] = xs;
                 v[row] = vs;
                 row++;
             }
         }
-        yr[0] = yr[m];
-        dyr[0] = dyr[m];
-        fr[0] = fr[m];
+        c.vr[0] = c.vr[m];
+        c.rr[0] = c.rr[m];
+        f.vr[0] = f.vr[m];
     }
+    return xs - xs == 0.0 && vs - vs == 0.0 && f.vr[0] - f.vr[0] == 0.0;
 }

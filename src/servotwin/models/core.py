@@ -36,8 +36,8 @@ _P, _L, _D, _I = ctypes.c_void_p, ctypes.c_long, ctypes.c_double, ctypes.c_int
 _SIGNATURES = {
     "st_expm": (_I, _P, _P),
     "st_msd_discretise": (_P, _P, _D, _P, _P, _P),
-    "st_msd_run": (_P, _P, _P, _D, _L, _P, _P, _P, _P),
-    "st_msd_simulate": (_P, _D, _L, _L, _P, _I, _P, _I, _P, _P, _P, _P, _P, _P),
+    "st_msd_steps": (_P, _D, _L, _P, _P, _D, _D, _P),
+    "st_msd_simulate": (_P, _D, _L, _L, _P, _I, _P, _I, _D, _D, _P),
     "st_msd_coefficients": (_L, _P, _P, _P, _P, _P, _D, _P, _I),
     "st_msd_batch": (_L, _P, _D, _L, _L, _P, _P, _L, _L, _P, _P, _P, _I),
     "st_full_batch": (_I, _L, _P, _P, _P, _D, _L, _L, _P, _P, _P, _L, _L, _P, _P, _P, _P,
@@ -53,7 +53,8 @@ _SIGNATURES = {
     "st_monitor_activity": (_L, _P, _D, _D, _P, _P),
     "st_monitor_features": (_L, _P, _P, _P),
 }
-_RETURNS = {"st_monitor_update": ctypes.c_int, "st_monitor_first_bad": ctypes.c_long}
+_RETURNS = {"st_monitor_update": ctypes.c_int, "st_monitor_first_bad": ctypes.c_long,
+            "st_msd_simulate": ctypes.c_int}
 for _name, _args in _SIGNATURES.items():
     getattr(lib, _name).argtypes = _args
     getattr(lib, _name).restype = _RETURNS.get(_name)

@@ -40,30 +40,32 @@ def discretise(a, b, dt):
 
 
 def run(p, dt, u_right, u_left, x0=(0.0, 0.0)):
-    """Simulate on a uniform grid; `u_*` are (n+1, 3) arrays of (y, dy, F) sampled as
-    right and left limits. Returns an (n+1, 2) array of (x, v)."""
-    ad, b0, b1 = discretise(*matrices(p), dt)
+    """Simulate on a uniform grid; `u_*` are (n+1, 3) arrays of (ComC, dComC, FR) (the
+    wall y, its rate and the load, F = -FR) sampled as right and left limits. Returns an
+    (n+1, 2) array of (x, v): the numbers `simulate` gives on the same samples."""
     u_right = np.ascontiguousarray(u_right, dtype=float)
     u_left = np.ascontiguousarray(u_left, dtype=float)
-    x0 = np.asarray(x0, dtype=float)
     out = np.empty((u_right.shape[0], 2))
-    lib.st_msd_run(address(ad), address(b0), address(b1), p.Crel / p.M, u_right.shape[0] - 1,
-                   address(u_right), address(u_left), address(x0), address(out))
+    lib.st_msd_steps(address(_coefficients(p)), dt, u_right.shape[0] - 1, address(u_right),
+                     address(u_left), float(x0[0]), float(x0[1]), address(out))
     return out
 
 
 def simulate(p, dt, n, every, command, load, x0=(0.0, 0.0)):
     """n steps of dt from x0 with the command and the load FR (a Signal each) sampled
-    inside the core, every `every`-th sample kept: {t, y, F, x, v} as arrays, or None
-    when a signal is one the core cannot sample (then `run` on sampled inputs)."""
+    inside the core, every `every`-th sample kept: ({t, y, F, x, v} as arrays, whether
+    every value is finite), or None when a signal is one the core cannot sample (then
+    `run` on sampled inputs)."""
     t_last = n * dt
     c, f = signal_spec.encode(command, t_last), signal_spec.encode(load, t_last)
     if c is None or f is None:
         return None
-    rows = n // every + 1
-    out = np.empty((5, rows))
-    coef = np.array([p.M, p.Kass, p.Krel, p.Crel, p.Cass])
-    x0 = np.asarray(x0, dtype=float)
-    lib.st_msd_simulate(address(coef), dt, n, every, address(c[0]), c[1], address(f[0]),
-                        f[1], address(x0), *(address(row) for row in out))
-    return dict(zip(("t", "y", "F", "x", "v"), out))
+    out = np.empty((5, n // every + 1))
+    finite = lib.st_msd_simulate(_coefficients(p).ctypes.data, dt, n, every, c.address,
+                                 c.parts, f.address, f.parts, float(x0[0]), float(x0[1]),
+                                 out.ctypes.data)
+    return dict(zip(("t", "y", "F", "x", "v"), out)), bool(finite)
+
+
+def _coefficients(p):
+    return np.array([p.M, p.Kass, p.Krel, p.Crel, p.Cass])

@@ -4,6 +4,7 @@ command and load inside its loop instead of from arrays built beforehand."""
 
 import functools
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -13,9 +14,17 @@ PART = 6
 STEP, RAMP, SINE, CHIRP, TABLE = 1, 2, 3, 4, 5
 
 
+class Spec(NamedTuple):
+    """A signal as the core reads it: the array, its number of parts and the address of
+    its first element (kept: a run passes it as it is, with no conversion)."""
+    array: np.ndarray
+    parts: int
+    address: int
+
+
 def encode(signal, t_last):
-    """(spec array, number of parts) of `signal` on a grid ending at `t_last` [s], or
-    None for a signal the core does not know (a user's own Signal subclass)."""
+    """The Spec of `signal` on a grid ending at `t_last` [s], or None for a signal the
+    core does not know (a user's own Signal subclass)."""
     try:
         return _encode(signal, t_last)
     except TypeError:  # unhashable: not one of servotwin's frozen signals
@@ -40,7 +49,7 @@ def _encode(signal, t_last):
     spec = np.ascontiguousarray(np.concatenate([np.array(rows, float).ravel(), *knots])
                                 if rows else np.zeros(1))
     spec.flags.writeable = False
-    return spec, len(rows)
+    return Spec(spec, len(rows), spec.ctypes.data)
 
 
 def _flat(signal):
