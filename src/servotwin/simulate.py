@@ -82,15 +82,16 @@ def _stack(command, load, times, left):
     u = np.zeros((len(times), 3))
     parts = ((command, command.value, "command"), (command, command.rate, "command rate"),
              (load, load.value, "load"))
-    for j, (signal, sample, option) in enumerate(parts):
-        if isinstance(signal, signals.Zero):
-            continue
-        with np.errstate(all="ignore"):  # judged below, once, by what it gives
+    with np.errstate(all="ignore"):  # judged below, once, by what it gives
+        for j, (signal, sample, option) in enumerate(parts):
+            if isinstance(signal, signals.Zero):
+                continue
             u[:, j] = sample(times, left)
-        bad = np.flatnonzero(~np.isfinite(u[:, j]))
-        if bad.size:
-            raise SignalError(f"{option}: {signal!r} is not finite from t = {times[bad[0]]:g} s "
-                              "on; its amounts or frequencies are beyond the float range")
+            if not np.isfinite(u[:, j]).all():
+                bad = np.flatnonzero(~np.isfinite(u[:, j]))
+                raise SignalError(f"{option}: {signal!r} is not finite from t = "
+                                  f"{times[bad[0]]:g} s on; its amounts or frequencies are "
+                                  "beyond the float range")
     return u
 
 
