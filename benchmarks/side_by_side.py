@@ -2,7 +2,8 @@
 numba kernels), the same sections of run.py in new processes, alternately, for a few
 rounds; each figure is the median of its rounds. Alternating keeps both codes under the
 same load on a shared machine; a time ratio to a peer (scipy, python-control) is taken
-within each process, against the peer's time measured beside it.
+within each process, against the peer's time measured beside it, and also against the
+peer's best over all rounds of both codes (POOLED).
 
     python benchmarks/run.py --against /path/to/main/src --against-python /venv/bin/python
 """
@@ -17,6 +18,27 @@ import time
 
 WORSE = 0.10  # a ratio more than 10 % below main's, or a time 10 % above, is flagged
 
+# The ratios to a peer, each also against the peer's best time over every round of both
+# codes (`*_pooled_peer`): the peer is the same code in both (same Python, numpy, scipy,
+# python-control), so its best anywhere is its speed, and a pooled ratio changes only
+# with our time. Within one process a peer's best of 3 calls of 5-50 ms moves by up to
+# 1.8x with the load (LSODA 5.0 ms in our processes, 9.1 ms in main's, in one run).
+# (section, ratio, the peer's time, our time), as paths into a section's figures.
+POOLED = (
+    ("msd_single", "ratio_lsim_kernel", ("lsim_s",), ("ours_kernel_s",)),
+    ("msd_single", "ratio_lsim_simulate", ("lsim_s",), ("ours_simulate_s",)),
+    ("msd_single", "ratio_forced_response_kernel", ("forced_response_s",), ("ours_kernel_s",)),
+    ("msd_single", "ratio_forced_response_simulate", ("forced_response_s",),
+     ("ours_simulate_s",)),
+    ("ehsa_matched", "ratio_fastest_solve_ivp", ("fastest_solve_ivp", "s"), ("ours", "s")),
+    ("ehsa_matched", "ratio_fastest_solve_ivp_kernel", ("fastest_solve_ivp", "s"),
+     ("ours", "kernel_s")),
+    ("ehsa_matched", "ratio_input_output_response", ("input_output_response", "s"),
+     ("ours", "s")),
+    ("ehsa_matched", "ratio_input_output_response_kernel", ("input_output_response", "s"),
+     ("ours", "kernel_s")),
+)
+
 
 def compare(script, args, sections):
     codes = {"ours": (sys.executable, dict(os.environ)),
@@ -30,15 +52,32 @@ def compare(script, args, sections):
             print(f"[round {r + 1} {code}: {machine['utc']} UTC, load average "
                   f"{machine['load_average_before'][0]:.1f} -> "
                   f"{machine['load_average_after'][0]:.1f}]", file=sys.stderr)
-    medians = {}
+    medians = {code: _median(rounds[code]) for code in rounds}
+    _pool(rounds, medians)
     for code, out in (("ours", args.out), ("main", args.against_out)):
-        medians[code] = _median(rounds[code])
         medians[code]["rounds"] = [{"machine": r["machine"], "versions": r["versions"]}
                                    for r in rounds[code]]
         with open(out, "w") as fh:
             json.dump(medians[code], fh, indent=2)
             fh.write("\n")
     print(_table(medians["main"], medians["ours"], sections, args.rounds))
+
+
+def _get(tree, path):
+    for key in path:
+        tree = tree.get(key) if isinstance(tree, dict) else None
+    return tree
+
+
+def _pool(rounds, medians):
+    """Each POOLED ratio against the peer's best time over all rounds of both codes."""
+    for section, ratio, peer, ours in POOLED:
+        times = [_get(r, (section, *peer)) for runs in rounds.values() for r in runs]
+        times = [t for t in times if isinstance(t, (int, float))]
+        for code in medians:
+            mine = _get(medians[code], (section, *ours))
+            if times and mine and section in medians[code]:
+                medians[code][section][f"{ratio}_pooled_peer"] = min(times) / mine
 
 
 def _one(script, args, sections, python, env):
