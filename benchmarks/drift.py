@@ -25,7 +25,7 @@ import numpy as np
 import servotwin as st
 from servotwin.models import ehsa, msd
 
-simulate_module = importlib.import_module("servotwin.simulate")
+simulate_module = importlib.import_module("servotwin.simulation.simulate")
 
 
 def main():
