@@ -3,6 +3,7 @@
 equivalent alarms, a fault is still found, the file round-trips, and unsuitable records
 are refused with the reason."""
 
+import dataclasses
 import io
 import math
 
@@ -177,3 +178,27 @@ def test_a_calibrations_monitor_is_the_one_its_file_describes(cal, tmp_path):
     from_file = Monitor.from_calibration(path)
     assert cal.monitor().state() == from_file.state()
     assert Monitor.from_calibration(CalibrationFile.read(path)).state() == from_file.state()
+
+
+def _steps(amplitudes, fault=None):
+    """Noise-free records (a simulation's) of steps at 20 ms, healthy or with `fault`."""
+    return [faults.run(EHSA.default(), fault, step(a, 0.02), t_end=0.2, noise=0.0, seed=0)
+            for a in amplitudes]
+
+
+def test_noise_free_step_records_give_a_monitor_that_holds_on_them_and_on_others():
+    records = _steps([1e-4, 2e-4, 3e-4, -4e-4])  # both directions
+    cal = calibrate(records, EHSA.default())
+    # no transducer noise to measure: the floor, raised until the records pass
+    assert cal.records["sigma_measured"] < cal.sigma
+    assert evaluate.false_alarms(cal.monitor(), records) == 0
+    assert evaluate.false_alarms(cal.monitor(), _steps([2.5e-4, -1.5e-4])) == 0
+    half = dataclasses.replace(cal, sigma=cal.sigma / 2)  # the least that holds: half fails
+    assert evaluate.false_alarms(half.monitor(), records) > 0
+
+
+def test_a_noise_free_calibration_still_finds_a_leak():
+    cal = calibrate(_steps([1e-4, 2e-4, 3e-4, -4e-4]), EHSA.default())
+    leak = faults.sized_for(EHSA.default())["leakage"].at(onset=0.0)
+    for rec in _steps([2.5e-4, -2.5e-4], leak):
+        assert evaluate.false_alarms(cal.monitor(), [rec]) == 1

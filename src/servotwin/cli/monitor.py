@@ -191,10 +191,19 @@ def _calibrate(args, paths):
     held = " (held: no load known)" if cal.records["M_held"] else ""
     print(f"calibrated on {len(recs)} record(s), {sum(len(r.t) for r in recs)} samples at "
           f"dt = {cal.dt:.4g} s: Krel {m['Krel']:.4g} N/m, Cass {m['Cass']:.4g} N*s/m, "
-          f"apparent mass {m['M']:.4g} kg{held}; noise {cal.sigma:.3g} m; after the fitted "
+          f"apparent mass {m['M']:.4g} kg{held}; noise {_noise_words(cal)}; after the fitted "
           "model-error filter, residual up to "
           f"{cal.bound0:.3g} m + {cal.bound_v:.3g} s x rate + {cal.bound_j:.3g} s x rate "
           f"change; wrote {args.out}")
+
+
+def _noise_words(cal):
+    measured = cal.records.get("sigma_measured")
+    if measured is None:
+        return f"{cal.sigma:.3g} m"
+    return (f"{measured:.3g} m, taken as {cal.sigma:.3g} m: the least at which the monitor "
+            "holds on its own records (noise-free records leave the model error at command "
+            "steps unforgiven)")
 
 
 def _stream(args):

@@ -44,6 +44,7 @@ spool or rate: outside the equivalent's region), or a fault already present (a r
 equivalent far from the others', or all of them far from the parameter file's).
 """
 
+import dataclasses
 import math
 
 import numpy as np
@@ -125,8 +126,28 @@ def calibrate(records, params=None, false_alarm_rate=1e-4, margin=MARGIN, k=1.0,
                  "M_held": all("M" in f.fixed for f in fits)},
         formula={c: getattr(apparent(params), c) for c in COEFFICIENTS}
         if isinstance(params, (EHSA, EMA)) else {})
-    cal.monitor()  # the detector levels for this rate and step are checked here
-    return cal
+    return _holding(cal, records)
+
+
+MAX_RAISES = 40  # doublings of sigma (x 1e12) tried before a calibration is refused
+
+
+def _holding(cal, records):
+    """`cal`, its sigma doubled until its monitor raises no alarm on the records it came
+    from (the least such, kept with the measured one in records.sigma_measured). A
+    transducer's noise makes this a no-op; records with none (a simulation's, sigma at
+    MIN_SIGMA) leave at a command step a model error of a sample or two, which the
+    smoothed bound does not see and a sigma of 1 nm does not forgive."""
+    measured = cal.sigma
+    for _ in range(MAX_RAISES):
+        mon = cal.monitor()  # the detector levels for this rate and step are checked here
+        if not any(mon.fresh().replay(r.ComC, r.XJ, r.FR)[1].any() for r in records):
+            return cal
+        cal = dataclasses.replace(cal, sigma=2.0 * cal.sigma,
+                                  records={**cal.records, "sigma_measured": measured})
+    raise ParameterError(f"records: the calibrated monitor alarms on its own records even "
+                         f"at a noise of {cal.sigma:.3g} m: they are not nominal, or not "
+                         "of one actuator")
 
 
 def _common_dt(records, names):
