@@ -184,6 +184,11 @@ def _calibrate(args, paths):
         raise InputFileError(f"monitor calibrate: --out {args.out!r} names an input record")
     params = load_params(args) if (args.params or args.set or args.model != "ehsa") else None
     recs = [records.read(p) for p in paths]
+    if params is None or args.model == "msd":
+        print("servotwin: warning: monitor calibrate: no actuator parameters (--params): the "
+              "records are not checked against its limits, nor against its equivalent for "
+              "a fault present in all of them; with no load known the mass is held at the "
+              "MSD default's, which biases Krel and Cass", file=sys.stderr)
     cal = calibrate(recs, params if args.model != "msd" else None, args.false_alarm_rate,
                     names=paths)
     cal.write(args.out)
