@@ -186,6 +186,9 @@ def test_the_old_names_leave_the_functions_of_the_namespace_alone():
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", DeprecationWarning)
         importlib.import_module("servotwin.results")  # an old name: binds it on servotwin
+        for name in ("simulate", "compare"):  # modules once, functions of the namespace now
+            module = importlib.import_module(f"servotwin.{name}")
+            assert getattr(module, name) is getattr(servotwin, name)
 
     assert callable(servotwin.simulate) and callable(servotwin.compare)
     assert servotwin.faults is importlib.import_module("servotwin.monitoring.faults")

@@ -2,13 +2,15 @@
 `from servotwin.calibrate import calibrate`, as user code wrote them before the stages
 became subpackages, still work: the old name gives the module at its new place, with a
 DeprecationWarning naming it. (`servotwin.equivalence` is its package, which offers the
-same names; `servotwin.cli`, the command line's package. `servotwin.simulate` and
-`servotwin.compare` are the functions of those names, as they were.)"""
+same names; `servotwin.cli`, the command line's package.) `servotwin.simulate` and
+`servotwin.compare` were modules and are the functions of those names: importing the old
+modules leaves the functions in place (the package keeps its attributes)."""
 
 import importlib
 import importlib.abc
 import importlib.util
 import sys
+import types
 import warnings
 
 MOVED = {
@@ -16,10 +18,10 @@ MOVED = {
     "interrupt": "base.interrupt", "files": "base.files", "readers": "base.readers",
     "csvfile": "base.csvfile", "records": "base.records", "plots": "base.plots",
     "summary": "base.summary", "signals": "models.signals",
-    "results": "simulation.results",
+    "simulate": "simulation.simulate", "results": "simulation.results",
     "initial": "simulation.initial", "stepsize": "simulation.stepsize",
     "batch": "simulation.batch", "linear": "analysis.linear", "checks": "analysis.checks",
-    "metrics": "analysis.metrics",
+    "metrics": "analysis.metrics", "compare": "analysis.compare",
     "freqresp": "analysis.freqresp", "design": "analysis.design",
     "validity": "analysis.validity", "paper": "analysis.paper", "sweep": "analysis.sweep",
     "monitor": "monitoring.monitor", "calibrate": "monitoring.calibrate",
@@ -52,7 +54,20 @@ class _OldNames(importlib.abc.MetaPathFinder, importlib.abc.Loader):
         module.__spec__ = self._spec
 
 
+class _Package(types.ModuleType):
+    """The servotwin package, whose functions named as old modules stay functions: the
+    import system binds a submodule it loads on its package, and would bind the module
+    `servotwin.simulate` over the function `simulate`."""
+
+    def __setattr__(self, name, value):
+        if name in MOVED and isinstance(value, types.ModuleType) and \
+                callable(self.__dict__.get(name)):
+            return
+        super().__setattr__(name, value)
+
+
 def install():
     """Let the old names import (once per interpreter)."""
+    sys.modules[__package__].__class__ = _Package
     if not any(isinstance(f, _OldNames) for f in sys.meta_path):
         sys.meta_path.append(_OldNames())
