@@ -217,3 +217,9 @@ def test_the_papers_run_names_its_format_argument(tmp_path):
     from servotwin.analysis import paper
 
     assert _python_error(lambda: paper.run(tmp_path / "p", "bmp")).startswith("fmt 'bmp'")
+
+
+def test_a_monte_carlo_draw_out_of_range_names_the_tolerance(capsys):
+    err = _cli_error(capsys, ["sweep", "ehsa", "--tolerance", "AJ=200%", "--samples", "20",
+                              "--command", "step:1mm"])
+    assert err.startswith("--tolerance AJ: ") and "--vary" not in err

@@ -84,9 +84,10 @@ def cmd_sweep(args):
     extra = [name for name in metrics if name not in kernel]
     long = _announce(base, vary, args)
     start = time.perf_counter()
-    ds = sweep.run(base, vary, args.command, args.load, args.t_end, args.dt, chunk=args.chunk,
-                   scheduler=args.scheduler, progress=sys.stderr.isatty() or long, attrs=attrs,
-                   extra=extra)
+    with cli.flags(vary="--tolerance" if args.tolerance else "--vary"):  # the runs' source
+        ds = sweep.run(base, vary, args.command, args.load, args.t_end, args.dt,
+                       chunk=args.chunk, scheduler=args.scheduler,
+                       progress=sys.stderr.isatty() or long, attrs=attrs, extra=extra)
     seconds = time.perf_counter() - start
     if args.out:
         sweep.write(ds, args.out)
