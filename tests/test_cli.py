@@ -149,3 +149,17 @@ def test_no_position_feedback_is_said_and_no_nan_share_is_printed(capsys):
     out = capsys.readouterr().out
     assert "no position feedback" in out
     assert "nan" not in out.lower()
+
+
+@pytest.mark.parametrize("command", ["simulate", "compare"])
+def test_a_run_with_nothing_to_move_it_says_so(capsys, command):
+    assert main([command, "ehsa", "--t-end", "0.005"]) == 0
+    assert "rests at zero" in capsys.readouterr().err
+    assert main([command, "ehsa", "--t-end", "0.005", "--command", "step:0.1mm"]) == 0
+    assert "rests at zero" not in capsys.readouterr().err
+
+
+def test_a_negative_steps_peak_keeps_its_sign(capsys):
+    assert main(["simulate", "msd", "--command", "step:-1mm", "--t-end", "0.01"]) == 0
+    peak = float(capsys.readouterr().out.split("peak ")[1].split(" m")[0])
+    assert -1.1e-3 < peak < -0.5e-3  # below zero, near the step (it was printed as |peak|)

@@ -8,6 +8,8 @@ import signal
 import sys
 import warnings
 
+import numpy as np
+
 from .. import __version__
 from ..base import interrupt
 from ..base.files import check_output, json_text
@@ -71,7 +73,7 @@ def parser(command=None):
     sim.add_argument("--x0", action="append", metavar="STATE=VALUE|trim",
                      help="initial state, units allowed: --x0 XJ=2mm --x0 DXJ=10mm/s; or "
                           "--x0 trim (at rest under the load at t = 0)")
-    sim.set_defaults(func=cmd_simulate)
+    sim.set_defaults(func=cmd_simulate, name="simulate")
 
     eq = subs.add_parser("equivalent", help="the equivalent mass-spring-damper coefficients")
     _add_params(eq)
@@ -83,7 +85,7 @@ def parser(command=None):
     _add_params(cmp)
     _add_scenario(cmp)
     cmp.add_argument("--json", action="store_true", help="print the agreement as JSON")
-    cmp.set_defaults(func=cmd_compare)
+    cmp.set_defaults(func=cmd_compare, name="compare")
 
     par = subs.add_parser("params", help="print a model's parameter file (TOML): the defaults "
                           "or a datasheet's")
@@ -126,9 +128,18 @@ def cmd_simulate(args):
     if args.plot:
         r.plot(path=args.plot)
     pos = r.position
+    peak = pos[np.argmax(np.abs(pos))]  # with its sign: a negative step peaks below zero
     print(f"{r.model}: {len(r.t)} samples to t = {r.t[-1]:.6g} s; final position "
-          f"{pos[-1]:.6g} m, peak {abs(pos).max():.6g} m; limits reached: "
+          f"{pos[-1]:.6g} m, peak {peak:.6g} m; limits reached: "
           f"{', '.join(r.limits_reached) or 'none'}")
+    _warn_at_rest(args)
+
+
+def _warn_at_rest(args):
+    if args.command is None and args.load is None and not getattr(args, "x0", None):
+        print(f"servotwin: warning: {args.name}: no --command, no --load and no --x0: the "
+              "servo rests at zero throughout; give e.g. --command step:0.9mm",
+              file=sys.stderr)
 
 
 def _x0(items):
@@ -187,6 +198,7 @@ def cmd_compare(args):
     _print_checks(s["checks"])
     for note in s["notes"]:
         print(f"note: {_with_slips(args, note)}")
+    _warn_at_rest(args)
 
 
 # What an infinite check means, in words (the JSON writes it as null).
