@@ -37,6 +37,7 @@ from ..simulation.simulate import FULL_MODELS, inputs
 # its gradient) mean the same thing whatever the record's amplitude.
 UM = 1e-6
 CONFIDENCE = 0.95
+ON_BOUND = 1e-6  # of a coefficient's fit unit (_scale): a value this near its bound 0 is on it
 
 
 @dataclass(frozen=True)
@@ -210,7 +211,10 @@ def _fit_result(sol, names, scales, fixed, n, extra=1):
     s2 = float(sol.fun @ sol.fun) / dof
     jac = sol.jac
     _check_identifiable(jac[:, :len(names)], names, sol.x[:len(names)] * scales, fixed)
-    se = _stderr(jac, sol.active_mask, s2)
+    # The optimiser marks a value active only at the bound itself; one a rounding of the
+    # step away from 0 (Crel = 2e-7 N*s/m in a unit of 3.2, beside Cass = 3.2e5) sits on it.
+    near = [n != "M" and abs(x) < ON_BOUND for n, x in zip(names, sol.x)] + [False] * extra
+    se = _stderr(jac, np.where(near, -1, sol.active_mask), s2)
     values = {nm: float(sol.x[j] * scales[j]) for j, nm in enumerate(names)}
     stderr = {nm: float(se[j] * scales[j]) for j, nm in enumerate(names)}
     return Fit(values, stderr, fixed, math.sqrt(s2) * UM, n, dof)
