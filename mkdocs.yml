@@ -22,6 +22,7 @@ nav:
       - Parameters: parameters.md
       - The models: models.md
   - Guides:
+      - Design studies on real actuators: design.md
       - Monitoring real actuators: monitoring.md
       - FMUs and the on-board monitor: fmu.md
       - Robustness: robustness.md
