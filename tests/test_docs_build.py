@@ -24,7 +24,7 @@ EXECUTED = {
     "tutorials/datasheet-to-validity/index.html": ["axes: ", "max_rel_diff &lt; 5%",
                                                    "data:image/png"],
     "tutorials/loop-design/index.html": ["phase margin", "data:image/png"],
-    "tutorials/monitoring/index.html": ["first alarm at 0.1", "Krel &lt; 80 % of its first"],
+    "tutorials/monitoring/index.html": ["first alarm at 0.1", "Krel &lt; 80 % of its baseline"],
     "tutorials/fmu/index.html": ["largest difference over the run"],
     "parameters/index.html": ["<code>GAP</code>", "<code>KT</code>", "<code>Krel</code>"],
     "api/index.html": ["servotwin.simulate", "first_alarm_t", "to_xarray"],
