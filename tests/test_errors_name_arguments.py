@@ -223,3 +223,17 @@ def test_a_monte_carlo_draw_out_of_range_names_the_tolerance(capsys):
     err = _cli_error(capsys, ["sweep", "ehsa", "--tolerance", "AJ=200%", "--samples", "20",
                               "--command", "step:1mm"])
     assert err.startswith("--tolerance AJ: ") and "--vary" not in err
+
+
+def test_identify_names_its_prior_argument_and_the_cli_its_flags(tmp_path, capsys):
+    from servotwin.base import records
+    from servotwin.monitoring.identify import fit_msd
+
+    path = tmp_path / "rec.csv"
+    assert main(["simulate", "ehsa", "--command", "step:0.5mm@5ms", "--t-end", "0.02",
+                 "--every", "10", "--out", str(path)]) == 0
+    bad = st.EHSA.default().replace(GAP=1e300)
+    message = _python_error(lambda: fit_msd(records.read(path), prior=bad))
+    assert "argument prior" in message and "--" not in message
+    cli = _cli_error(capsys, ["identify", str(path), "--set", "GAP=1e300"])
+    assert "prior (--set, --params)" in cli and "argument prior" not in cli

@@ -20,7 +20,7 @@ import os
 import sys
 
 from ..base.files import check_output, json_text
-from ..errors import InputFileError, ServotwinError
+from ..errors import InputFileError, ParameterError, ServotwinError
 from .common import _count, _Parser, load_params, progress
 
 DEFAULT_FALSE_ALARM_RATE = 1e-4  # [1/s]
@@ -390,11 +390,14 @@ class _StreamState:
 
 def cmd_identify(args):
     from ..base import records
-    from ..monitoring.identify import COEFFICIENTS, explain, fit_msd
+    from ..monitoring.identify import COEFFICIENTS, PRIOR, explain, fit_msd
 
     rec = records.read(args.record)
     prior = load_params(args)
-    fit = fit_msd(rec, prior=prior)
+    try:
+        fit = fit_msd(rec, prior=prior)
+    except ParameterError as exc:  # the prior is the parameters given by these flags
+        raise ParameterError(str(exc).replace(PRIOR, "prior (--set, --params)")) from None
     out = fit.to_dict()
     notes, warnings = explain(fit, rec, prior)
     out.update(notes=notes, warnings=warnings)

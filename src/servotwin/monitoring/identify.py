@@ -37,6 +37,7 @@ from ..simulation.simulate import FULL_MODELS, inputs
 # its gradient) mean the same thing whatever the record's amplitude.
 UM = 1e-6
 CONFIDENCE = 0.95
+PRIOR = "prior (argument prior)"  # the command line names its flags for it instead
 ON_BOUND = 1e-6  # of a coefficient's fit unit (_scale): a value this near its bound 0 is on it
 
 
@@ -141,8 +142,8 @@ def _check_start(predicted, theta0, start, names, dt):
     if not finite:
         raise ParameterError(f"fit_msd: the prior's equivalent ({values}) predicts no finite "
                              f"motion over the record (dt = {dt:g} s): its parameters are "
-                             "beyond an actuator's; give a prior (--set, --params) nearer the "
-                             f"actuator's, e.g. the defaults, to fit {', '.join(names)} from")
+                             f"beyond an actuator's; give a {PRIOR} nearer the actuator's, e.g. "
+                             f"the defaults, to fit {', '.join(names)} from")
 
 
 def explain(fit, record, prior=None):
@@ -251,8 +252,8 @@ def _check_identifiable(jac, names, values, fixed):
         held = "".join(f", {n} = {v:.4g} held" for n, v in fixed.items())
         raise ParameterError(f"fit: stuck: the record's residual does not change with "
                              f"{', '.join(stuck)} (where the fit stopped{held}), so the record "
-                             "does not identify them; start from a prior (--set, --params) "
-                             "nearer the actuator's, e.g. the defaults")
+                             f"does not identify them; start from a {PRIOR} nearer the "
+                             "actuator's, e.g. the defaults")
 
 
 # ---- physical parameters of a full model ----------------------------------------------
