@@ -8,7 +8,10 @@ import sys
 
 import pytest
 
-SRC = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "src")
+import servotwin
+
+# The children import the servotwin this suite tests (a source tree or an install).
+SRC = os.path.dirname(os.path.dirname(os.path.abspath(servotwin.__file__)))
 DISPLAYS = ("DISPLAY", "WAYLAND_DISPLAY", "MPLBACKEND")
 
 
