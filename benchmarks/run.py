@@ -35,12 +35,23 @@ from scipy.integrate import solve_ivp
 
 import servotwin as st
 from servotwin import sweep
-from servotwin.analysis.paper import cases
 from servotwin.models import msd as msd_model
 from servotwin.reference import ehsa as reference
-from servotwin.simulation.batch import simulate_batch
 
-simulate_module = importlib.import_module("servotwin.simulation.simulate")
+
+def _module(new, old):
+    """A module at its place in the subpackages, or in the flat layout of an older tree
+    that --against runs this script on."""
+    try:
+        return importlib.import_module(f"servotwin.{new}")
+    except ModuleNotFoundError:
+        return importlib.import_module(f"servotwin.{old}")
+
+
+cases = _module("analysis.paper", "paper").cases
+simulate_batch = st.simulate_batch
+
+simulate_module = _module("simulation.simulate", "simulate")
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 STEP = "step:0.9mm"
@@ -355,7 +366,7 @@ def _cpu_best(f, repeat):
 # start-up: a new user's first calls (an empty numba cache for code that has one), and
 # `servotwin simulate ehsa` once the cache is filled
 FIRST_BATCH = ("import time, numpy as np; import servotwin as st; "
-               "from servotwin.simulation.batch import simulate_batch as b; t = time.perf_counter(); "
+               "b = st.simulate_batch; t = time.perf_counter(); "
                "b(st.EHSA.default(), vary={'GAP': np.linspace(2.0, 20.0, 4000)}, "
                "command='step:0.9mm', keep='metrics'); print(time.perf_counter() - t)")
 
@@ -363,7 +374,7 @@ FIRST_BATCH = ("import time, numpy as np; import servotwin as st; "
 def startup(repeat):
     code = ("import time; t = time.perf_counter(); import servotwin as st; "
             "st.simulate(st.EHSA.default(), 'step:0.9mm'); a = time.perf_counter() - t; "
-            "from servotwin.simulation.batch import simulate_batch as b; import numpy as np; "
+            "b = st.simulate_batch; import numpy as np; "
             "t = time.perf_counter(); b(st.EHSA.default(), vary={'GAP': np.ones(2)}, "
             "command='step:0.9mm', t_end=1e-3, keep='metrics'); "
             "print(a, time.perf_counter() - t)")
