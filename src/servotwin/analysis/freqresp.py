@@ -238,7 +238,7 @@ def linear_curves(p, w):
 
 def _responses(p, label, sys, w):
     """(response on w, |DC gain|), refused in one line when the system's matrices are
-    not finite or python-control cannot evaluate it (a singular A at s = 0)."""
+    not finite, or its response is not, or it has a pole at s = 0 (a singular A)."""
     try:
         if not all(np.all(np.isfinite(m)) for m in (sys.A, sys.B, sys.C, sys.D)):
             raise ArithmeticError
@@ -250,10 +250,7 @@ def _responses(p, label, sys, w):
             raise ArithmeticError
         for w_ in caught:  # a response that is fine keeps its warnings
             warnings.warn_explicit(w_.message, w_.category, w_.filename, w_.lineno)
-    # At a pole (s = 0 with a singular A) python-control's evaluation falls back to the
-    # system's zeros, which without slycot it refuses for a non-square system with
-    # NotImplementedError: a refusal of this system, not unfinished code.
-    except (ArithmeticError, NotImplementedError, np.linalg.LinAlgError):
+    except (ArithmeticError, np.linalg.LinAlgError):
         suspects = ", ".join(p.far_from_default()) or "the parameters"
         raise ParameterError(f"{p.MODEL}: the {label} has no finite frequency response "
                              f"with these parameters; look at {suspects}") from None

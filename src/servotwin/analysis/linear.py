@@ -144,5 +144,10 @@ def frequency_response(sys, w, output=None):
     output = output or _position(sys)
     k = sys.output_labels.index(output)
     w = np.asarray(w, float)
-    h = np.asarray(sys(1j * w)).reshape(sys.noutputs, sys.ninputs, len(w))
-    return h[k, 0] + 1j * w * h[k, 1]
+    A, B = np.asarray(sys.A), np.asarray(sys.B)
+    # C (jw I - A)^-1 B + D at every w in one batched solve; a pole on jw (a singular A
+    # at w = 0) raises LinAlgError, where python-control would turn to the zeros
+    shifted = 1j * w[:, None, None] * np.eye(A.shape[0]) - A
+    x = np.linalg.solve(shifted, np.broadcast_to(B, (len(w),) + B.shape))
+    h = np.asarray(sys.C)[k] @ x + np.asarray(sys.D)[k]
+    return h[:, 0] + 1j * w * h[:, 1]
