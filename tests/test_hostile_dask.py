@@ -33,6 +33,23 @@ def _results_flowing(client, cli, count=10):
         time.sleep(0.1)
 
 
+def _long_sweep(address, out):
+    """20,000 tasks of a few ms on the scheduler at `address`: the client fetches results
+    all the time, so a kill lands on some in flight (one worker: minutes of work)."""
+    return subprocess.Popen(
+        [sys.executable, "-m", "servotwin.cli", "sweep", "msd", "--vary", "M=100:300:20000",
+         "--command", "step:1mm", "--t-end", "0.01", "--chunk", "1", "--scheduler", address,
+         "--out", str(out)],
+        cwd=out.parent, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def _errors_of_a_failed_run(cli, stderr):
+    """The error lines of a sweep that exited 2 with no traceback."""
+    assert cli.returncode == 2, stderr
+    assert "Traceback" not in stderr
+    return [line for line in stderr.splitlines() if "error" in line.lower()]
+
+
 def test_a_cli_sweep_whose_only_worker_is_killed_stops_with_one_line(tmp_path):
     out = tmp_path / "runs.parquet"
     with distributed.LocalCluster(n_workers=0, processes=True, host="127.0.0.1",
@@ -42,13 +59,7 @@ def test_a_cli_sweep_whose_only_worker_is_killed_stops_with_one_line(tmp_path):
         cli = None
         try:
             client.wait_for_workers(1, timeout=HARD_TIMEOUT)
-            # 20,000 tasks of a few ms: the client fetches results all the time, so the kill
-            # lands on some in flight (one worker: minutes of work).
-            cli = subprocess.Popen(
-                [sys.executable, "-m", "servotwin.cli", "sweep", "msd", "--vary",
-                 "M=100:300:20000", "--command", "step:1mm", "--t-end", "0.01", "--chunk", "1",
-                 "--scheduler", cluster.scheduler_address, "--out", str(out)],
-                cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+            cli = _long_sweep(cluster.scheduler_address, out)
             _results_flowing(client, cli)
             worker.kill()
             try:
@@ -61,9 +72,7 @@ def test_a_cli_sweep_whose_only_worker_is_killed_stops_with_one_line(tmp_path):
             if cli is not None and cli.poll() is None:
                 cli.kill()
                 cli.wait()
-    assert cli.returncode == 2, stderr
-    assert "Traceback" not in stderr
-    errors = [line for line in stderr.splitlines() if "error" in line.lower()]
+    errors = _errors_of_a_failed_run(cli, stderr)
     assert len(errors) == 1, stderr
     assert errors[0].startswith("servotwin: error: --scheduler")
     assert "workers are gone" in errors[0] and "tcp://127.0.0.1:" in errors[0]
@@ -86,11 +95,7 @@ def test_a_cli_sweep_whose_scheduler_is_killed_stops_with_one_line(tmp_path):
             address = client.scheduler.address
             worker = _worker(address)
             client.wait_for_workers(1, timeout=HARD_TIMEOUT)
-            cli = subprocess.Popen(
-                [sys.executable, "-m", "servotwin.cli", "sweep", "msd", "--vary",
-                 "M=100:300:20000", "--command", "step:1mm", "--t-end", "0.01", "--chunk", "1",
-                 "--scheduler", address, "--out", str(out)],
-                cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+            cli = _long_sweep(address, out)
             _results_flowing(client, cli)
         scheduler.kill()
         try:
@@ -102,9 +107,7 @@ def test_a_cli_sweep_whose_scheduler_is_killed_stops_with_one_line(tmp_path):
             if process is not None and process.poll() is None:
                 process.kill()
                 process.wait()
-    assert cli.returncode == 2, stderr
-    assert "Traceback" not in stderr
-    errors = [line for line in stderr.splitlines() if "error" in line.lower()]
+    errors = _errors_of_a_failed_run(cli, stderr)
     assert len(errors) == 1 and "the scheduler is gone" in errors[0], stderr  # or sending
     assert list(tmp_path.iterdir()) == []
 
