@@ -143,3 +143,15 @@ def test_compliant_ema_keeps_its_rotor_states():
     lin = linear.linearise(EMA.default().replace(KT=1e8))
     assert lin.state_labels == ["I", "XM", "VM", "XJ", "DXJ"]
     assert abs(linear.frequency_response(lin, [0.0])[0] - 1.0) < 1e-9
+
+
+def test_a_pole_at_zero_has_no_dc_gain_and_a_response_off_it():
+    # no spring: M x'' = Crel (y' - x') - Cass x', a pole at s = 0; off it x/y is
+    # Crel / (M s + Crel + Cass)
+    p = st.MSD(M=2.0, Kass=0.0, Krel=0.0, Crel=3.0, Cass=4.0)
+    sys = linear.msd_statespace(p)
+    with pytest.raises(np.linalg.LinAlgError):
+        linear.frequency_response(sys, [0.0])
+    w = np.array([0.5, 2.0, 8.0])
+    exact = 3.0 / (2.0 * 1j * w + 7.0)
+    assert np.max(np.abs(linear.frequency_response(sys, w) / exact - 1)) < 1e-12
