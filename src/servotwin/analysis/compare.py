@@ -151,9 +151,9 @@ def compare(params, command=None, load=None, t_end=None, dt=DEFAULT_DT, every=1,
             x0=None):
     """Run the full model `params` and its equivalent MSD on the same command and load
     (as `simulate` takes them), for `t_end` [s] (None: the run the full model's
-    equivalent settles in, simulate.sized_t_end). x0: the full model's initial state as `simulate` takes
-    it; the equivalent starts at the same position XJ and rate DXJ (or in its own trim
-    with "trim")."""
+    equivalent settles in, simulate.sized_t_end). x0: the full model's initial state as
+    `simulate` takes it; the equivalent starts at the same position XJ and rate DXJ (or
+    in its own trim with "trim")."""
     if type(params) not in FULL_MODELS:
         raise ParameterError(f"compare: {type(params).__name__} is not a full model (an MSD is "
                              "its own equivalent: nothing to compare); give an EHSA or EMA set")

@@ -107,7 +107,8 @@ def export_monitor(source, out, *, dt=None):
     out = Path(out)
     clash = [name for name in FILES if (out / name).exists()]
     if clash:
-        raise OutputFileError(f"out {str(out)!r}: already holds {', '.join(clash)}; give a new folder")
+        raise OutputFileError(f"out {str(out)!r}: already holds {', '.join(clash)}; give a "
+                              "new folder")
     if out.exists() and not out.is_dir():
         raise OutputFileError(f"out {str(out)!r}: not a folder")
     if not out.parent.is_dir():
